@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from timing import ROOT, bench_args, compare, headline, load_note, ratio_text, write_result  # noqa: E402
+from timing import ROOT, bench_args, bench_parser, compare, headline, load_note, ratio_text, write_result  # noqa: E402
 
 import seatvib.discovery as disc  # noqa: E402
 from seatvib.discovery import BasePrior, Settings, discover, nested_sampling_evidence, population_prior, reference_prior  # noqa: E402
@@ -46,7 +46,11 @@ def _fd_jac(self, X, R0):
 
 
 def main() -> str:
-    args = bench_args(__doc__, runs=3)
+    ap = bench_parser(__doc__, runs=3)
+    ap.add_argument("--workflow-benchmarks", type=Path, default=ROOT / "results" / "benchmarks",
+                    help="the Snakemake benchmark files of a finished build (default results/benchmarks; "
+                         "e.g. those of a clean rebuild in a scratch copy)")
+    args = bench_args(parser=ap)
     model = load_model(ROOT / "resources" / "models" / "paper_6dof.yaml")
     f = grid_frequencies({"from_csv": ROOT / "resources" / "boileau" / "table1.csv"})
     st = Settings()
@@ -123,12 +127,23 @@ def main() -> str:
     if lnb_rows:
         lines += ["", "| case | candidate | ln B Laplace | ln B nested sampling |", "|---|---|---|---|", *lnb_rows]
     lines += ["", "## Hidden-effect batch (`results/discovery/confusion.csv`)", ""]
-    bench = sorted((ROOT / "results" / "benchmarks").glob("discovery_batch_*.tsv"))
+    bench = sorted(Path(args.workflow_benchmarks).glob("discovery_*.tsv"))
     if bench and not args.smoke:
-        jobs = [(p.stem.replace("discovery_batch_", ""), float(pd.read_csv(p, sep="\t")["s"].iloc[-1])) for p in bench]
-        lines += ["Per-job wall time from the workflow's Snakemake benchmarks (one job per mode):", "",
-                  "| job | s |", "|---|---|"] + [f"| {j} | {sec:.1f} |" for j, sec in jobs]
-        lines += ["", f"Sum over jobs: {sum(s for _, s in jobs):.0f} s of job time (target ≤ 180 s)."]
+        jobs = []
+        for p in bench:
+            t = pd.read_csv(p, sep="\t").iloc[-1]
+            jobs.append((p.stem.replace("discovery_", ""), float(t["s"]), float(t["cpu_time"]), float(t["mean_load"])))
+        batch = [j for j in jobs if j[0].startswith("batch_")]
+        lines += ["Per-job time from the workflow's Snakemake benchmarks of a finished build (`batch_<mode>`: the "
+                  "hidden-effect batch, one job per mode; `run_<case>`: the example discoveries of the report). "
+                  "Wall time is inflated when the machine is shared (other jobs of the build run beside it); "
+                  "CPU time is the job's own work.", "",
+                  "| job | wall (s) | CPU (s) |", "|---|---|---|"] + [f"| {j} | {w:.1f} | {c:.1f} |" for j, w, c, _ in jobs]
+        wb, cb = sum(j[1] for j in batch), sum(j[2] for j in batch)
+        wa, ca = sum(j[1] for j in jobs), sum(j[2] for j in jobs)
+        lines += ["", f"The batch ({len(batch)} jobs): {wb:.0f} s of job wall time, {cb:.0f} s of CPU time; with the "
+                  f"{len(jobs) - len(batch)} example runs: {wa:.0f} s wall, {ca:.0f} s CPU (target: the whole batch "
+                  f"≤ 180 s of the rebuild)."]
     else:
         lines += ["No workflow benchmarks found (run the discovery rules first), or smoke run."]
     text = "\n".join(lines) + "\n"

@@ -597,7 +597,51 @@ def perride_section(args, smoke: bool) -> list[str]:
     for dur, fs, fig, t, size in rows:
         out.append(f"| {dur:g} | {fs:g} | {'yes' if fig else 'no'} | {t.median / n_rides:.3f} "
                    f"({t.min / n_rides:.3f}–{t.max / n_rides:.3f}) | {size / 1e6:.2f} |")
-    return out + [""]
+    return out + [""] + study_estimate(rows, n_rides)
+
+
+def study_estimate(rows, n_rides: int, n_scenarios: int = 100_000, job_startup_s: float = 3.0) -> list[str]:
+    """What an ``n_scenarios`` sweep of 60 s rides at 200 Hz (no per-scenario figures) needs on SLURM,
+    from the measured per-ride cost and files of :func:`perride_section`, the sweep's rides per chunk
+    (``seatvib.workflow.sweep.RIDES_PER_CHUNK``) and the SLURM profile's job groups
+    (``profiles/slurm/config.yaml``, ``group-components``). ``job_startup_s``: a chunk job's Python and
+    Snakemake start (the ``startup`` part measures the import; ~0.3 s of Snakemake's own, rounded up)."""
+    import math
+
+    from seatvib.workflow.sweep import RIDES_PER_CHUNK
+
+    ref = [(t, size) for dur, fs, fig, t, size in rows if dur == 60.0 and fs == 200.0 and not fig]
+    if not ref:
+        return []
+    t, size = ref[0]
+    prof = yaml.safe_load((REPO / "profiles" / "slurm" / "config.yaml").read_text())
+    group = dict(str(g).split("=") for g in prof.get("group-components", [])).get("rides", "1")
+    per_ride = t.median / n_rides
+    chunks = math.ceil(n_scenarios / RIDES_PER_CHUNK)
+    cluster_jobs = math.ceil(chunks / int(group))
+    core_h = (n_scenarios * per_ride + chunks * job_startup_s) / 3600
+    chunk_min = RIDES_PER_CHUNK * per_ride / 60
+    storage_gb = n_scenarios * size / 1e9
+    hl = headline(f"a {n_scenarios:,}-scenario sweep on SLURM (60 s rides at 200 Hz, estimated from the measured ride)",
+                  f"{cluster_jobs:,} cluster jobs ({chunks:,} ride chunks of {RIDES_PER_CHUNK}, {group} per job group), "
+                  f"{core_h:.0f} core-hours, {storage_gb:.0f} GB of records",
+                  f"one ride in process: {per_ride:.3f} s, {size / 1e6:.2f} MB",
+                  f"{1000 * per_ride / 3600:.2f} core-hours per 1000 rides; cost linear in the number of scenarios")
+    return ["## A 100 000-scenario study on SLURM (estimate)", "",
+            f"From the 60 s / 200 Hz row above (no per-scenario figures, as `seatvib sweep` writes them): "
+            f"{n_scenarios:,} rides × {per_ride:.3f} s = {n_scenarios * per_ride / 3600:.0f} core-hours of rides, "
+            f"plus {chunks:,} chunk jobs ({RIDES_PER_CHUNK} rides each, `seatvib sweep`'s default) × "
+            f"{job_startup_s:g} s start-up = {chunks * job_startup_s / 3600:.1f} core-hours: **{core_h:.0f} core-hours**. "
+            f"The profile's job groups (`group-components: rides={group}`) submit them as **{cluster_jobs:,} cluster "
+            f"jobs** (plus the few aggregate jobs: the sweep table, the report), each chunk about {chunk_min:.1f} min "
+            f"on one core; at the profile's `jobs: {prof.get('jobs')}` at once, about "
+            f"{math.ceil(cluster_jobs / int(prof.get('jobs', 1))) * chunk_min:.0f} min of wall time in "
+            f"{math.ceil(cluster_jobs / int(prof.get('jobs', 1)))} waves if the cluster grants them (each cluster job asks "
+            f"for {group} cores). Storage: {size / 1e6:.2f} MB of records and tables per ride, "
+            f"**{storage_gb:.0f} GB** (`results/sims/`, `results/roads/`; delete them after the tables are made, "
+            f"or lower `vehicle.fs_out_hz`: the records grow with duration × output rate). Not measured here: "
+            f"Snakemake's DAG of {n_scenarios:,} scenarios on the login node (measured up to 1000 "
+            f"in `bench_dag.md`; each chunk job declares every file of its rides).", "", hl, ""]
 
 
 if __name__ == "__main__":

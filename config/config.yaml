@@ -51,12 +51,14 @@ fit:
     max_iter: 150          # LM iterations per local run
     hop_chains: 40         # basin-hopping chains (Metropolis over local minima)
     hop_children: 5        # perturbed copies per chain and round, each polished by LM
-    hop_rounds: 40         # rounds at most
+    hop_rounds: 60         # rounds at most
     hop_coords: 6          # coordinates perturbed per child
     hop_sigma: 0.5         # Gaussian kick in u (u spans [-pi/2, pi/2] per parameter)
     hop_temperature: 0.05  # on ln(merit): a child 5 % worse is taken with probability 1/e
-    stall_rounds: 12       # stop after this many rounds without improvement of the best
-    hop_confirm: 8         # ... or when this many chains sit within 1 % of the best
+    hop_islands: 4         # the chains are dealt into this many islands that search independently
+    hop_replace: 0.25      # each round the worst quarter of an island's chains restart from copies of its best quarter
+    stall_rounds: 12       # an island this many rounds without improvement, > 1 % above the best, restarts afresh
+    hop_confirm: 3         # stop once this many islands have each reached the best basin (within 1 %)
     polish_top: 10         # best distinct end points run to convergence at the end
     polish_iter: 1500
     slsqp_top: 5           # ... of which the best are polished by SLSQP with the constraints held exactly

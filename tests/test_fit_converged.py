@@ -116,6 +116,13 @@ def test_physical_constraints_config_errors():
         PhysicalConstraints.from_config({"max_static_deflection_m": -1}, 60.98)
     with pytest.raises(ValueError, match="fit.converged: unknown key"):
         ConvergedSettings.from_config({"n_start": 3})
+    with pytest.raises(ValueError, match=r"fit.converged.hop_replace: a fraction"):
+        ConvergedSettings.from_config({"hop_replace": 1.0})
+    with pytest.raises(ValueError, match=r"fit.converged.hop_replace: must be positive"):
+        ConvergedSettings.from_config({"hop_replace": -0.1})
+    assert ConvergedSettings.from_config({"hop_replace": 0}).hop_replace == 0.0
+    with pytest.raises(ValueError, match=r"fit.converged.hop_islands: must be positive"):
+        ConvergedSettings.from_config({"hop_islands": 0})
 
 
 def test_body_summary_effective_masses_add_up(paper_model):

@@ -1198,10 +1198,17 @@ class ConvergedSettings:
     hop_sigma : kick size in u (u spans [-pi/2, pi/2] per parameter).
     hop_temperature : Metropolis temperature of a chain on the log merit: a child a relative
         0.05 worse is taken with probability 1/e at 0.05 (keeps chains moving between basins).
-    stall_rounds : stop when the best merit has not improved by ``stall_tol`` (relative) for this
-        many rounds.
-    hop_confirm : stop early when this many chains sit within 1 % of the best merit (the best
-        basin found independently several times).
+    stall_rounds : an island whose best merit has not improved by ``stall_tol`` (relative) for
+        this many rounds, while it is more than 1 % above the best of all islands, restarts from
+        new random starts (``n_starts / hop_islands`` of them).
+    hop_islands : the chains are dealt into this many islands (chain i to island i mod
+        hop_islands) that search independently.
+    hop_replace : within an island, the fraction of its chains, the worst, moved each round to a
+        copy of one of its best quarter ("go with the winners": the effort goes where the low
+        basins are; a copy then leaves by its own kicks). 0 keeps every chain independent.
+    hop_confirm : stop when this many islands have each reached the best basin (their bests
+        within 1 % of the best of all): the best found independently several times (not before
+        ``stall_rounds`` rounds).
     polish_top, polish_iter : the best ``polish_top`` distinct end points are finally run to
         convergence with up to ``polish_iter`` LM iterations.
     slsqp_top : of those, the best ``slsqp_top`` distinct ones are polished by SLSQP with the bounds
@@ -1216,13 +1223,15 @@ class ConvergedSettings:
     max_iter: int = 150
     hop_chains: int = 40
     hop_children: int = 5
-    hop_rounds: int = 40
+    hop_rounds: int = 60
     hop_coords: int = 6
     hop_sigma: float = 0.5
     hop_temperature: float = 0.05
     stall_rounds: int = 12
     stall_tol: float = 1e-6
-    hop_confirm: int = 8
+    hop_confirm: int = 3
+    hop_replace: float = 0.25
+    hop_islands: int = 4
     polish_top: int = 10
     polish_iter: int = 1500
     slsqp_top: int = 5
@@ -1241,8 +1250,10 @@ class ConvergedSettings:
                 out[k] = type(default)(v)
             except (TypeError, ValueError):
                 raise ValueError(f"{where}.{k}: expected a {type(default).__name__}, got {v!r}") from None
-            if isinstance(default, (int, float)) and not (out[k] >= 0 if k in ("seed", "slsqp_top", "hop_rounds") else out[k] > 0):
+            if isinstance(default, (int, float)) and not (out[k] >= 0 if k in ("seed", "slsqp_top", "hop_rounds", "hop_replace") else out[k] > 0):
                 raise ValueError(f"{where}.{k}: must be positive, got {v!r}")
+            if k == "hop_replace" and not out[k] < 1:
+                raise ValueError(f"{where}.{k}: a fraction in [0, 1) of the chains, got {v!r}")
         return cls(**out)
 
 
@@ -1276,7 +1287,15 @@ def _distinct_best(merit: np.ndarray, k: int, tol: float = 1e-3) -> np.ndarray:
 
 def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
             extra_u: np.ndarray | None = None) -> SearchResult:
-    """Multistart LM, then parallel basin hopping (Metropolis chains over local minima)."""
+    """Multistart LM, then parallel basin hopping (Metropolis chains over local minima) in islands.
+
+    The chains are dealt into ``st.hop_islands`` islands. Within an island, each round the worst
+    ``hop_replace`` of the chains restart from copies of its best quarter (go with the winners);
+    an island whose best has not improved for ``stall_rounds`` rounds while it sits more than 1 %
+    above the best of all islands starts afresh from new random starts. The search stops when
+    ``hop_confirm`` islands, searching independently, have each reached the best basin (their
+    bests within 1 % of the overall best), or after ``hop_rounds`` rounds.
+    """
     pm = merit.pmap
     U = pm.U
     u0 = pm.random(rng, st.n_starts)
@@ -1289,10 +1308,15 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     n_it = int(tr.n_iter.sum())
     el = _distinct_best(tr.merit, st.hop_chains)
     cu, cf = tr.u[el].copy(), tr.merit[el].copy()
-    best = float(np.nanmin(tr.merit))
     n_c, k = len(cu), st.hop_children
     n_pert = min(st.hop_coords, U)
-    stall = 0
+    n_isl = max(1, min(st.hop_islands, n_c))
+    islands = [np.arange(i, n_c, n_isl) for i in range(n_isl)]
+    fin = np.where(np.isfinite(cf), cf, np.inf)
+    ibest = np.array([fin[g].min() for g in islands])       # best merit each island has reached
+    istall = np.zeros(n_isl, dtype=int)
+    confirm = min(st.hop_confirm, n_isl)
+    log101 = np.log(1.01)
     rounds = 0
     for rounds in range(1, st.hop_rounds + 1):
         kids = np.repeat(cu, k, axis=0)
@@ -1321,11 +1345,33 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
         ub = tr.u.reshape(n_c, k, U)[np.arange(n_c), j]
         accept = np.isfinite(fb) & ((fb < cf) | (rng.uniform(size=n_c) < np.exp(np.minimum(-(fb - cf) / st.hop_temperature, 0.0))))
         cu[accept], cf[accept] = ub[accept], fb[accept]
-        new_best = min(best, float(np.nanmin(fb)))
-        stall = 0 if best - new_best > st.stall_tol else stall + 1
-        best = new_best
-        if stall >= st.stall_rounds or np.sum(cf <= best + np.log(1.01)) >= st.hop_confirm:
+        fin = np.where(np.isfinite(cf), cf, np.inf)
+        fbf = np.where(np.isfinite(fb), fb, np.inf)
+        for i, g in enumerate(islands):
+            new = min(ibest[i], float(fbf[g].min()))
+            istall[i] = 0 if ibest[i] - new > st.stall_tol else istall[i] + 1
+            ibest[i] = new
+            n_r = int(st.hop_replace * len(g))
+            if n_r:   # go with the winners, within the island
+                order = g[np.argsort(fin[g], kind="stable")]
+                src = order[rng.integers(0, max(1, len(g) // 4), size=n_r)]
+                cu[order[-n_r:]], cf[order[-n_r:]] = cu[src], cf[src]
+        best = float(ibest.min())
+        if rounds >= st.stall_rounds and np.sum(ibest <= best + log101) >= confirm:
             break
+        for i, g in enumerate(islands):
+            if istall[i] >= st.stall_rounds and ibest[i] > best + log101:
+                # a stalled island away from the best basin: afresh, from new random starts
+                tr = lm_batched(merit, pm.random(rng, max(len(g), st.n_starts // n_isl)), max_iter=st.max_iter)
+                n_it += int(tr.n_iter.sum())
+                U_all.append(tr.u)
+                F_all.append(tr.merit)
+                O_all.append(np.zeros(len(tr.u), dtype=int))
+                el = _distinct_best(tr.merit, len(g))
+                el = np.resize(el, len(g)) if el.size else np.zeros(len(g), dtype=int)
+                cu[g], cf[g] = tr.u[el], tr.merit[el]
+                ibest[i] = float(np.nanmin(np.where(np.isfinite(cf[g]), cf[g], np.inf)))
+                istall[i] = 0
     # final polish of the best distinct end points (removes false convergence of short runs),
     # then an SLSQP polish with the bounds and the physical constraints held exactly
     Uc, Fc = np.vstack(U_all), np.concatenate(F_all)

@@ -92,6 +92,8 @@ properties:
           stall_rounds: {type: integer, minimum: 1}
           stall_tol: {$ref: "#/$defs/positive"}
           hop_confirm: {type: integer, minimum: 1}
+          hop_replace: {type: number, minimum: 0, exclusiveMaximum: 1}
+          hop_islands: {type: integer, minimum: 1}
           polish_top: {type: integer, minimum: 1}
           polish_iter: {type: integer, minimum: 1}
           slsqp_top: {type: integer, minimum: 0}
