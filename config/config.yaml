@@ -58,7 +58,7 @@ fit:
     hop_islands: 4         # the chains are dealt into this many islands that search independently
     hop_replace: 0.25      # each round the worst quarter of an island's chains restart from copies of its best quarter
     stall_rounds: 12       # an island this many rounds without improvement, > 1 % above the best, restarts afresh
-    hop_confirm: 3         # stop once this many islands have each reached the best basin (within 1 %)
+    hop_confirm: 4         # stop once this many islands (here: all) have each reached the best basin (within 1 %)
     polish_top: 10         # best distinct end points run to convergence at the end
     polish_iter: 1500
     slsqp_top: 5           # ... of which the best are polished by SLSQP with the constraints held exactly

@@ -1229,7 +1229,7 @@ class ConvergedSettings:
     hop_temperature: float = 0.05
     stall_rounds: int = 12
     stall_tol: float = 1e-6
-    hop_confirm: int = 3
+    hop_confirm: int = 4
     hop_replace: float = 0.25
     hop_islands: int = 4
     polish_top: int = 10
