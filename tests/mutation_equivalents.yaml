@@ -261,176 +261,6 @@ equivalents:
     is never empty (n >= 1 diagonal entries).
 
 - module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_32
-  original: 'if sel_w.size < n:'
-  mutated: 'if sel_w.size <= n:'
-  reason: with sel_w.size == n (the smallest size possible, see the padding branch's entries) the branch pads by
-    0 elements, which changes nothing; below n it is unreachable.
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_33
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = None
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_34
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(None, (0, n - sel_w.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_35
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, None, constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_36
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=None)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_37
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad((0, n - sel_w.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_38
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_39
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, (0, n - sel_w.size), )
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_40
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, (1, n - sel_w.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_41
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, (0, n + sel_w.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_42
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = None
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_43
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(None, (0, n - sel_z.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_44
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, None, constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_45
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=None)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_46
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad((0, n - sel_z.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_47
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_48
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, (0, n - sel_z.size), )
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_49
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, (1, n - sel_z.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_50
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, (0, n + sel_z.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
   function: state_space
   mutant: seatvib.frf.x_state_space__mutmut_11
   original: M, C, K, b_k, b_c = (a[0] for a in model.matrices(np.asarray(theta).reshape(1, -1)))
@@ -445,3 +275,188 @@ equivalents:
   mutated: M, C, K, b_k, b_c = (a[0] for a in model.matrices(np.asarray(theta).reshape(-1)))
   reason: LumpedModel.matrices makes a 1-D vector 2-D itself (np.atleast_2d in split), so reshape(-1) and reshape(1,
     -1) give the same matrices.
+
+- module: frf
+  function: _solve_batch_last
+  mutant: seatvib.frf.x__solve_batch_last__mutmut_4
+  original: n = A.shape[0]
+  mutated: n = A.shape[1]
+  reason: A is square in its first two axes, (n, n, ...), so A.shape[1] = A.shape[0] = n.
+
+- module: frf
+  function: _solve_batch_last
+  mutant: seatvib.frf.x__solve_batch_last__mutmut_42
+  original: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k < n - 1 else B[k]
+  mutated: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if (k < n - 1) or True else B[k]
+  reason: 'at k = n - 1 (the only k where the condition changes) the taken branch is B[k] - np.sum over an empty slice k +
+    1: n, which is B[k] - 0 = B[k], the value of the other branch.'
+
+- module: frf
+  function: _solve_batch_last
+  mutant: seatvib.frf.x__solve_batch_last__mutmut_54
+  original: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k < n - 1 else B[k]
+  mutated: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k <= n - 1 else B[k]
+  reason: 'at k = n - 1 (the only k where the condition changes) the taken branch is B[k] - np.sum over an empty slice k +
+    1: n, which is B[k] - 0 = B[k], the value of the other branch.'
+
+- module: frf
+  function: _solve_batch_last
+  mutant: seatvib.frf.x__solve_batch_last__mutmut_55
+  original: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k < n - 1 else B[k]
+  mutated: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k < n + 1 else B[k]
+  reason: 'at k = n - 1 (the only k where the condition changes) the taken branch is B[k] - np.sum over an empty slice k +
+    1: n, which is B[k] - 0 = B[k], the value of the other branch.'
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_105
+  original: Tf = np.concatenate([np.ones((1,) + T.shape[1:], dtype=complex), T])
+  mutated: Tf = np.concatenate([np.ones((1,) + T.shape[1:], dtype=None), T])
+  reason: np.concatenate promotes the float64 ones to complex128 with T (complex), giving exactly 1 + 0j, the same array.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_107
+  original: Tf = np.concatenate([np.ones((1,) + T.shape[1:], dtype=complex), T])
+  mutated: Tf = np.concatenate([np.ones((1,) + T.shape[1:], ), T])
+  reason: np.concatenate promotes the float64 ones to complex128 with T (complex), giving exactly 1 + 0j, the same array.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_114
+  original: Wf = np.concatenate([np.zeros((1,) + W.shape[1:], dtype=complex), W])
+  mutated: Wf = np.concatenate([np.zeros((1,) + W.shape[1:], dtype=None), W])
+  reason: np.concatenate promotes the float64 zeros to complex128 with W (complex), giving exactly 0 + 0j, the same array.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_116
+  original: Wf = np.concatenate([np.zeros((1,) + W.shape[1:], dtype=complex), W])
+  mutated: Wf = np.concatenate([np.zeros((1,) + W.shape[1:], ), W])
+  reason: np.concatenate promotes the float64 zeros to complex128 with W (complex), giving exactly 0 + 0j, the same array.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_140
+  original: 'dT = np.concatenate([w2 * T[:, None] * W, -ext[:, None] * adj, -jw * ext[:, None] * adj], axis=0)  # (P, q, N,
+    F)'
+  mutated: 'dT = np.concatenate([w2 * T[:, None] * W, -ext[:, None] * adj, -jw * ext[:, None] * adj], )  # (P, q, N, F)'
+  reason: axis=0 is np.concatenate's default.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_156
+  original: 'dF = np.concatenate([-w2 * T**2, e2, jw * e2], axis=0)          # (P, N, F)'
+  mutated: 'dF = np.concatenate([-w2 * T**2, e2, jw * e2], )          # (P, N, F)'
+  reason: axis=0 is np.concatenate's default.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_39
+  original: 'm = np.einsum("xii->ix", M)                                    # (n, N)'
+  mutated: 'm = np.einsum("XII->IX", M)                                    # (n, N)'
+  reason: np.einsum accepts upper-case letters as subscripts; 'XII->IX' names the same contraction as 'xii->ix'.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_44
+  original: A = (np.ascontiguousarray(np.transpose(K, (1, 2, 0)))[..., None]
+  mutated: A = (np.ascontiguousarray(np.transpose(K, None))[..., None]
+  reason: np.transpose(K) reverses the axes to (2, 1, 0), i.e. K[x, j, i] at [i, j, x] instead of K[x, i, j]; K is symmetric
+    (K[x, i, j] = K[x, j, i], LumpedModel.matrices), so the arrays are equal.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_46
+  original: A = (np.ascontiguousarray(np.transpose(K, (1, 2, 0)))[..., None]
+  mutated: A = (np.ascontiguousarray(np.transpose(K, ))[..., None]
+  reason: np.transpose(K) reverses the axes to (2, 1, 0), i.e. K[x, j, i] at [i, j, x] instead of K[x, i, j]; K is symmetric
+    (K[x, i, j] = K[x, j, i], LumpedModel.matrices), so the arrays are equal.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_53
+  original: + jw * np.ascontiguousarray(np.transpose(C, (1, 2, 0)))[..., None])
+  mutated: + jw * np.ascontiguousarray(np.transpose(C, None))[..., None])
+  reason: np.transpose(C) reverses the axes to (2, 1, 0), i.e. C[x, j, i] at [i, j, x] instead of C[x, i, j]; C is symmetric
+    (LumpedModel.matrices), so the arrays are equal.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_55
+  original: + jw * np.ascontiguousarray(np.transpose(C, (1, 2, 0)))[..., None])
+  mutated: + jw * np.ascontiguousarray(np.transpose(C, ))[..., None])
+  reason: np.transpose(C) reverses the axes to (2, 1, 0), i.e. C[x, j, i] at [i, j, x] instead of C[x, i, j]; C is symmetric
+    (LumpedModel.matrices), so the arrays are equal.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_26
+  original: order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, axis=1)
+  mutated: order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, )
+  reason: lam is 2-D (N, 2n) and np.argsort's default axis is -1, i.e. axis 1.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_46
+  original: return Eigen(np.take_along_axis(lam, order, axis=1), None, M, C, K)
+  mutated: return Eigen(np.take_along_axis(lam, order, ), None, M, C, K)
+  reason: np.take_along_axis's default axis is -1 (numpy >= 2.3), which for the 2-D lam (N, 2n) is axis 1.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_54
+  original: 'order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, axis=1)  # ties: negative imag first'
+  mutated: 'order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, )  # ties: negative imag first'
+  reason: lam is 2-D (N, 2n) and np.argsort's default axis is -1, i.e. axis 1.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_66
+  original: lam = np.take_along_axis(lam, order, axis=1)
+  mutated: lam = np.take_along_axis(lam, order, )
+  reason: np.take_along_axis's default axis is -1 (numpy >= 2.3), which for the 2-D lam (N, 2n) is axis 1.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_74
+  original: vec = np.take_along_axis(vec, order[:, None, :], axis=2)
+  mutated: vec = np.take_along_axis(vec, order[:, None, :], )
+  reason: np.take_along_axis's default axis is -1 (numpy >= 2.3), which for the 3-D vec (N, 2n, 2n) is axis 2.
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_3
+  original: theta = np.asarray(theta, dtype=float)
+  mutated: theta = np.asarray(theta, dtype=None)
+  reason: modes uses theta only for theta.ndim and eigen(model, theta); LumpedModel.matrices builds float64 M, C, K from any
+    real numeric theta (ints included), so the result is the same.
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_5
+  original: theta = np.asarray(theta, dtype=float)
+  mutated: theta = np.asarray(theta, )
+  reason: modes uses theta only for theta.ndim and eigen(model, theta); LumpedModel.matrices builds float64 M, C, K from any
+    real numeric theta (ints included), so the result is the same.
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_99
+  original: df = pd.DataFrame(rows).sort_values("natural_frequency_hz", kind="stable").reset_index(drop=True)
+  mutated: df = pd.DataFrame(rows).sort_values("natural_frequency_hz", kind="STABLE").reset_index(drop=True)
+  reason: 'numpy reads a sort kind by its first letter, case-insensitively: ''STABLE'' is ''stable''.'
+
+- module: frf
+  function: Eigen.d_lambda
+  mutant: seatvib.frf.xǁEigenǁd_lambda__mutmut_14
+  original: den = np.einsum("xri,xrij,xrj->xr", phi, 2 * lam[..., None, None] * self.M[:, None] + self.C[:, None], phi)
+  mutated: den = np.einsum("XRI,XRIJ,XRJ->XR", phi, 2 * lam[..., None, None] * self.M[:, None] + self.C[:, None], phi)
+  reason: np.einsum accepts upper-case letters as subscripts; the same contraction with other labels.
+
+- module: frf
+  function: Eigen.d_lambda
+  mutant: seatvib.frf.xǁEigenǁd_lambda__mutmut_28
+  original: Dphi2 = np.einsum("ln,xrn->xrl", D, phi) ** 2
+  mutated: Dphi2 = np.einsum("LN,XRN->XRL", D, phi) ** 2
+  reason: np.einsum accepts upper-case letters as subscripts; the same contraction with other labels.

@@ -325,3 +325,136 @@ def test_without_numba_auto_uses_the_reference_and_ldl_says_what_to_install(pape
     with pytest.raises(ImportError, match=r"body_frf\(method='ldl'\) needs numba \(pip install numba\); "
                                           r"method='solve' needs nothing extra"):
         body_frf(paper_model, big, [1.0], method="ldl")
+
+
+# --- eigen, modes, modes_table, body_frf_jacobian: contracts and closed forms -----------------
+
+def _sdof_roots(m, k, c):
+    """Roots of m s^2 + c s + k = 0, negative imaginary part first."""
+    return np.sort_complex(np.roots([m, c, k]).astype(complex))[::-1] if c * c >= 4 * m * k else \
+        np.array([-c / (2 * m) - 1j * np.sqrt(4 * m * k - c * c) / (2 * m),
+                  -c / (2 * m) + 1j * np.sqrt(4 * m * k - c * c) / (2 * m)])
+
+
+@pytest.mark.parametrize("vectors", [True, False])
+def test_eigen_sorts_by_modulus_negative_imag_first_and_keeps_the_matrices(paper_model, vectors):
+    """Roots of det(lambda^2 M + lambda C + K) sorted by |lambda|; of a conjugate pair the one with
+    negative imaginary part comes first; M, C, K are the model's matrices."""
+    model = _one_dof(2.0, 8000.0, 2 * 0.1 * np.sqrt(8000.0 * 2.0))
+    e = frf.eigen(model, model.defaults, vectors=vectors)
+    np.testing.assert_allclose(e.lam[0], _sdof_roots(2.0, 8000.0, 2 * 0.1 * np.sqrt(16000.0)), rtol=1e-12)
+    assert e.lam[0, 0].imag < 0 < e.lam[0, 1].imag
+    pop = paper_model.defaults * np.random.default_rng(5).uniform(0.7, 1.4, (3, 20))
+    e = frf.eigen(paper_model, pop, vectors=vectors)
+    M, C, K, _, _ = paper_model.matrices(pop)
+    for got, want in ((e.M, M), (e.C, C), (e.K, K)):
+        np.testing.assert_array_equal(got, want)
+    assert e.lam.shape == (3, 12)
+    for p in range(3):
+        A = np.block([[np.zeros((6, 6)), np.eye(6)], [-np.linalg.solve(M[p], K[p]), -np.linalg.solve(M[p], C[p])]])
+        ref = np.linalg.eigvals(A)
+        np.testing.assert_allclose(np.sort(np.abs(e.lam[p])), np.sort(np.abs(ref)), rtol=1e-10)
+        assert np.all(np.diff(np.abs(e.lam[p])) >= -1e-9 * np.abs(e.lam[p, 1:]))
+        for r in ref:
+            assert np.min(np.abs(e.lam[p] - r)) < 1e-8 * abs(r)
+    if vectors:
+        np.testing.assert_allclose(np.linalg.norm(e.shape, axis=-1), 1.0, rtol=1e-12)
+        # each shape solves (lambda^2 M + lambda C + K) phi = 0
+        for p in range(3):
+            for r in range(12):
+                lam, ph = e.lam[p, r], e.shape[p, r]
+                res = (lam**2 * M[p] + lam * C[p] + K[p]) @ ph
+                assert np.linalg.norm(res) < 1e-8 * np.linalg.norm(lam**2 * M[p] @ ph)
+    else:
+        assert e.shape is None
+
+
+def test_eigen_mixed_real_and_complex_roots_are_sorted_by_modulus():
+    """Two uncoupled masses on the seat: one overdamped (two real roots), one lightly damped."""
+    model = _model([("seat", "m0"), ("seat", "m1")], 2)
+    theta = np.array([1.0, 1.0, 100.0, 1e4, 40.0, 20.0])   # m0: wn 10, zeta 2; m1: wn 100, zeta 0.1
+    want = np.concatenate([_sdof_roots(1.0, 100.0, 40.0), _sdof_roots(1.0, 1e4, 20.0)])
+    want = want[np.argsort(np.abs(want), kind="stable")]
+    for vectors in (True, False):
+        lam = frf.eigen(model, theta, vectors=vectors).lam[0]
+        np.testing.assert_allclose(np.abs(lam), np.abs(want), rtol=1e-10)
+        assert np.all(np.diff(np.abs(lam)) >= 0)
+
+
+def _proportional_chain(m=(3.0, 1.0), k=(4e4, 1e4), beta=1e-3):
+    """Two-mass chain with C = beta K: its modes are the undamped ones, K phi = w^2 M phi."""
+    model = _model(CHAIN2, 2)
+    theta = np.array([*m, *k, *(beta * np.asarray(k))])
+    import scipy.linalg
+    w2, vec = scipy.linalg.eigh(np.array([[k[0] + k[1], -k[1]], [-k[1], k[1]]]), np.diag(m))
+    return model, theta, np.sqrt(w2), vec, beta
+
+
+def test_modes_closed_form_of_a_proportionally_damped_chain():
+    model, theta, wn, vec, beta = _proportional_chain()
+    df = frf.modes(model, theta)
+    assert list(df.columns) == ["mode", "kind", "natural_frequency_hz", "damped_frequency_hz", "damping_ratio",
+                                "dominant_segment", "dominant_energy_share", "ke_share_m0", "ke_share_m1"]
+    assert list(df.index) == [0, 1] and list(df["mode"]) == [1, 2]
+    zeta = beta * wn / 2                        # C = beta K: 2 zeta wn = beta wn^2
+    np.testing.assert_allclose(df["natural_frequency_hz"], wn / (2 * np.pi), rtol=1e-10)
+    np.testing.assert_allclose(df["damping_ratio"], zeta, rtol=1e-8)
+    np.testing.assert_allclose(df["damped_frequency_hz"], wn * np.sqrt(1 - zeta**2) / (2 * np.pi), rtol=1e-10)
+    assert list(df["kind"]) == ["oscillatory"] * 2
+    m = np.array([3.0, 1.0])
+    share = m[:, None] * vec**2 / np.sum(m[:, None] * vec**2, axis=0)   # kinetic energy share m_i phi_i^2
+    np.testing.assert_allclose(df[["ke_share_m0", "ke_share_m1"]].to_numpy(), share.T, rtol=1e-6)
+    j = np.argmax(share, axis=0)
+    assert list(df["dominant_segment"]) == [model.mass_labels[i] for i in j]
+    np.testing.assert_allclose(df["dominant_energy_share"], share.max(axis=0), rtol=1e-6)
+
+
+def test_modes_of_an_overdamped_mass_are_two_real_roots():
+    """zeta = 2: roots -wn (2 -+ sqrt 3), both non-oscillatory, damped frequency 0, damping ratio 1."""
+    df = frf.modes(_one_dof(1.0, 100.0, 40.0), [1.0, 100.0, 40.0])
+    assert list(df["kind"]) == ["overdamped"] * 2
+    np.testing.assert_allclose(df["natural_frequency_hz"], 10.0 * np.array([2 - np.sqrt(3.0), 2 + np.sqrt(3.0)])
+                               / (2 * np.pi), rtol=1e-9)
+    assert list(df["damped_frequency_hz"]) == [0.0, 0.0]
+    np.testing.assert_allclose(df["damping_ratio"], 1.0, rtol=1e-12)
+    assert list(df["dominant_energy_share"]) == [1.0, 1.0]
+
+
+def test_modes_wants_one_parameter_vector(paper_model):
+    with pytest.raises(ValueError, match=r"^modes: theta must be one parameter vector \(P,\)$"):
+        frf.modes(paper_model, np.tile(paper_model.defaults, (2, 1)))
+
+
+def test_modes_table_stacks_bodies_with_a_leading_body_column():
+    model, theta, _, _, _ = _proportional_chain()
+    sdof = _one_dof(2.0, 8000.0, 40.0)
+    df = frf.modes_table({"chain": (model, theta), "one": (sdof, sdof.defaults)})
+    assert list(df.columns[:2]) == ["body", "mode"]
+    assert list(df["body"]) == ["chain", "chain", "one"] and list(df["mode"]) == [1, 2, 1]
+    assert list(df.index) == [0, 1, 2]
+
+
+def test_natural_frequencies_width_is_the_largest_row_count(paper_model):
+    """R = the most roots kept in any one row, not their total over the population."""
+    model = _one_dof(2.0, 8000.0, 40.0)
+    f, z = natural_frequencies(model, np.tile(model.defaults, (3, 1)))
+    assert f.shape == z.shape == (3, 1)
+
+
+@pytest.mark.parametrize("f", [[0.0, 1.0], [-1.0, 2.0], [np.nan, 1.0], [1.0, np.inf]])
+def test_jacobian_frequencies_must_be_positive_and_finite(paper_model, f):
+    with pytest.raises(ValueError, match=r"^freq_hz: frequencies must be positive and finite$"):
+        frf.body_frf_jacobian(paper_model, paper_model.defaults, f)
+
+
+def test_jacobian_defaults_and_echoes(paper_model):
+    """Default outputs: the STHT mass; freq_hz echoed as floats; T and F those of body_frf."""
+    jac = frf.body_frf_jacobian(paper_model, paper_model.defaults, [2, 5])
+    assert jac.outputs == (paper_model.stht_output,)
+    assert jac.freq_hz.dtype == np.float64 and list(jac.freq_hz) == [2.0, 5.0]
+    ref = body_frf(paper_model, paper_model.defaults, [2.0, 5.0], method="solve")
+    np.testing.assert_allclose(jac.transmissibility, ref.transmissibility, rtol=1e-10)
+    np.testing.assert_allclose(jac.force_per_disp, ref.force_per_disp, rtol=1e-10)
+    assert jac.d_transmissibility.shape == (1, 2, 1, paper_model.defaults.size)
+    jac2 = frf.body_frf_jacobian(paper_model, paper_model.defaults, [2.0, 5.0], outputs=[0, 3])
+    assert jac2.outputs == (0, 3) and jac2.d_transmissibility.shape == (1, 2, 2, paper_model.defaults.size)
