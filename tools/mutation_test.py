@@ -56,7 +56,9 @@ TESTS = {
     "comfort": ["test_comfort.py", "test_comfort_weightings.py", "test_properties.py", "test_comfort_mutants.py"],
     "vehicle": ["test_vehicle.py", "test_vehicle_engines.py", "test_vehicle_system.py", "test_vehicle_mutants.py"],
     "fit": ["test_fit.py", "test_properties.py", "test_fit_mutants.py"],
-    "effects": ["test_effects.py", "test_discovery.py", "test_effects_mutants.py"],
+    # test_discovery.py is left out: it exercises effects only through the evidence workflow, about 20 s
+    # of tests per mutant (a full run would take hours of one core)
+    "effects": ["test_effects.py", "test_effects_mutants.py"],
 }
 
 #: module -> functions handed to numba.njit at run time (kept unmutated: see the module docstring)
