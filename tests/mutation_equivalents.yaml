@@ -460,3 +460,43 @@ equivalents:
   original: Dphi2 = np.einsum("ln,xrn->xrl", D, phi) ** 2
   mutated: Dphi2 = np.einsum("LN,XRN->XRL", D, phi) ** 2
   reason: np.einsum accepts upper-case letters as subscripts; the same contraction with other labels.
+
+- module: comfort
+  function: _fitted_section
+  mutant: seatvib.comfort.x__fitted_section__mutmut_72
+  original: p_all = np.concatenate([p_d, np.zeros(extra)]) if extra > 0 else p_d
+  mutated: p_all = np.concatenate([p_d, np.zeros(extra)]) if extra > 1 else p_d
+  reason: 'extra = _LS_TAPS - 1 - p_d.size = 6 - 4 = 2 for every weighting: the fitted part is always the low-pass times the
+    a-v transition, two biquads (4 poles), so extra > 0 and extra > 1 agree.'
+
+- module: comfort
+  function: _metrics_core
+  mutant: seatvib.comfort.x__metrics_core__mutmut_108
+  original: r_mtvv = np.where(rms > 0, mt / rms, np.nan)
+  mutated: r_mtvv = np.where(rms >= 0, mt / rms, np.nan)
+  reason: where rms = 0 every squared sample is 0, so mt (the root of a running mean of those squares, clipped at 0) is 0
+    too and mt / rms is 0/0 = NaN, the value of the other branch.
+
+- module: comfort
+  function: _empty_row
+  mutant: seatvib.comfort.x__empty_row__mutmut_11
+  original: exposure_s=np.nan if expo is None else expo, comfort_reaction="", health_zone="", dominant_axis="")
+  mutated: exposure_s=np.nan if expo is None else expo, comfort_reaction=None, health_zone="", dominant_axis="")
+  reason: 'every row overwrites comfort_reaction: axis rows with comfort_reaction(k a_w), the motion-sickness row with ''not
+    assessed'', the combined row with comfort_reaction(a_v).'
+
+- module: comfort
+  function: _empty_row
+  mutant: seatvib.comfort.x__empty_row__mutmut_25
+  original: exposure_s=np.nan if expo is None else expo, comfort_reaction="", health_zone="", dominant_axis="")
+  mutated: exposure_s=np.nan if expo is None else expo, comfort_reaction="XXXX", health_zone="", dominant_axis="")
+  reason: 'every row overwrites comfort_reaction: axis rows with comfort_reaction(k a_w), the motion-sickness row with ''not
+    assessed'', the combined row with comfort_reaction(a_v).'
+
+- module: comfort
+  function: read_wk_table
+  mutant: seatvib.comfort.x_read_wk_table__mutmut_42
+  original: df["wk_factor"] = df["wk_factor_x1000"].to_numpy(dtype=float) / 1000.0
+  mutated: df["wk_factor"] = df["wk_factor_x1000"].to_numpy(dtype=None) / 1000.0
+  reason: read_table leaves wk_factor_x1000 numeric (it checks it positive); an int64 column divided by 1000.0 gives the same
+    float64 values as converting it to float first (integers below 2**53 convert exactly).

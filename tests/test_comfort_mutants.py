@@ -1,0 +1,299 @@
+"""comfort: contracts the standard-based tests of test_comfort*.py leave open -- the IIR design from a
+cold cache, the messages of the input checks, the clause 6.3 ratios of signals with closed-form
+values, the empty and not-assessed cells of evaluate_record, weighted_record, the table readers'
+details and the provenance of the weighting parameters.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import signal
+
+from seatvib import comfort as cm
+from seatvib.io import DataError
+
+
+@pytest.fixture
+def cold():
+    """The IIR designs and FFT weights are cached per process: compute them afresh."""
+    cm._sos_cached.cache_clear()
+    cm._fft_weights.cache_clear()
+    yield
+    cm._sos_cached.cache_clear()
+    cm._fft_weights.cache_clear()
+
+
+# ----------------------------------------------------------------- designs, from a cold cache
+@pytest.mark.parametrize("weighting, fs, f_hi, tol", [("Wk", 400.0, 100.0, 0.01), ("Wd", 200.0, 60.0, 0.03),
+                                                       ("Wf", 20.0, 4.0, 0.005)])
+def test_iir_design_from_a_cold_cache_meets_the_documented_error(cold, weighting, fs, f_hi, tol):
+    f = np.geomspace(0.05 if weighting != "Wf" else 0.01, f_hi, 300)
+    sos = cm.weighting_sos(fs, weighting)
+    _, h = signal.sosfreqz(sos, worN=f, fs=fs)
+    ref = cm.weighting_response(f, weighting)
+    assert np.max(np.abs(h - ref) / np.abs(ref)) <= tol
+
+
+def test_fft_weighting_of_a_sine_from_a_cold_cache(cold):
+    """A steady sine at f comes out scaled by |W(f)| (r.m.s. over whole periods after settling)."""
+    fs, f0 = 512.0, 8.0
+    t = np.arange(int(40 * fs)) / fs
+    aw = cm.weight_signal(np.sin(2 * np.pi * f0 * t), fs, weighting="Wd")
+    tail = aw[int(20 * fs):]
+    assert np.sqrt(np.mean(tail**2)) == pytest.approx(abs(cm.weighting_response(f0, "Wd")) / math.sqrt(2), rel=1e-4)
+
+
+# ----------------------------------------------------------------- messages of the checks
+def test_signal_and_value_checks_name_the_argument():
+    with pytest.raises(ValueError, match=r"^aw_m_s2 must be a numeric array; got list$"):
+        cm.weighted_rms(["a", "b"])
+    with pytest.raises(ValueError, match=r"^aw_m_s2 must be a numeric array; got str$"):
+        cm.weighted_rms("abc")
+    with pytest.raises(ValueError, match=r"^aw_m_s2 contains 2 non-finite value\(s\) \(NaN or inf\); expected "
+                                         r"finite m/s\^2 samples$"):
+        cm.running_rms([1.0, np.nan, np.inf, 0.0], 1.0, tau_s=1.0)
+    with pytest.raises(ValueError, match=r"^x contains 1 non-finite"):
+        cm.third_octave_spectrum([1.0, np.nan, 0.0], 10.0)
+    with pytest.raises(ValueError, match=r"^aw_m_s2 must be numeric; got 'abc'$"):
+        cm.comfort_reaction("abc")
+    with pytest.raises(ValueError, match=r"^aw_m_s2 is empty$"):
+        cm.comfort_reaction([])
+    with pytest.raises(ValueError, match=r"^vdv_m_s175 is empty$"):
+        cm.vdv_for_exposure([], 1.0, 2.0)
+    with pytest.raises(ValueError):
+        cm.vdv_for_exposure(1.0, "one hour", 2.0)
+    for bad in (0.0, -5.0):
+        with pytest.raises(ValueError, match=r"^exposure_s must be a positive finite duration in s; got"):
+            cm.vdv_for_exposure(1.0, 1.0, bad)
+    with pytest.raises(ValueError, match=r"^freq_hz must be finite and >= 0 Hz$"):
+        cm.wk_response(-1.0)
+    with pytest.raises(ValueError):
+        cm.weighting_response("abc", "Wd")
+    with pytest.raises(ValueError, match=r"^f_lo_hz: expected a positive finite number in Hz, got -1$"):
+        cm.third_octave_spectrum(np.ones(100), 100.0, f_lo_hz=-1)
+    with pytest.raises(ValueError, match=r"^tau_s: expected a positive duration in s, got -1$"):
+        cm.mtvv(np.ones(100), 100.0, tau_s=-1)
+    with pytest.raises(ValueError, match=r"^tau_s=2 s \(200 samples\) is longer than the record \(100 samples = 1 s\); "
+                                         r"MTVV needs at least one full integration window$"):
+        cm.mtvv(np.ones(100), 100.0, tau_s=2)
+
+
+@pytest.mark.parametrize("weighting, fs, why", [
+    ("Wk", 100.0, "the 100 Hz band-limiting low-pass and the 80 Hz ISO range do not fit below Nyquist"),
+    ("Wd", 199.0, "the 100 Hz band-limiting low-pass and the 80 Hz ISO range do not fit below Nyquist"),
+    ("Wf", 5.0, "the weighting's range does not fit below Nyquist"),
+])
+def test_iir_below_its_sampling_limit_says_why(weighting, fs, why):
+    lo = cm.MIN_IIR_FS_BY_WEIGHTING[weighting]
+    with pytest.raises(ValueError) as info:
+        cm.weighting_sos(fs, weighting)
+    assert str(info.value) == (f"fs_hz={fs:g} Hz is below {lo:g} Hz, where the IIR {weighting} design is not valid "
+                               f"({why}); use weight_signal(..., method='fft')")
+
+
+# ----------------------------------------------------------------- clause 6.3 ratios, closed forms
+def test_ratios_of_a_periodic_impulse_train():
+    """One unit impulse every 0.1 s at 1 kHz for 10 s: a_w = sqrt(1/100) = 0.1, crest factor 10,
+    every 1 s window holds 10 impulses so MTVV = a_w (ratio 1), VDV = (100 / 1000)^(1/4) so
+    VDV / (a_w T^(1/4)) = 0.1^(1/4) / (0.1 * 10^(1/4)) = 10^(1/2) > 1.75: the basic method is not
+    sufficient although the MTVV ratio is fine."""
+    fs = 1000.0
+    a = np.zeros(10_000)
+    a[50::100] = 1.0
+    r = cm.evaluation_ratios(a, fs)
+    assert r["crest_factor"] == pytest.approx(10.0, rel=1e-12)
+    assert r["mtvv_ratio"] == pytest.approx(1.0, rel=1e-12)
+    assert r["vdv_ratio"] == pytest.approx(math.sqrt(10.0), rel=1e-12)
+    assert r["basic_method_sufficient"] is False
+
+
+def test_ratios_are_per_row_of_a_2d_input():
+    fs = 1000.0
+    sine = np.sin(2 * np.pi * 5.0 * np.arange(4000) / fs)
+    spiky = np.zeros(4000)
+    spiky[10::200] = 3.0
+    r = cm.evaluation_ratios(np.vstack([sine, spiky]), fs)
+    assert r["crest_factor"][0] == pytest.approx(math.sqrt(2), rel=1e-6)
+    assert r["crest_factor"][1] == pytest.approx(math.sqrt(200.0), rel=1e-12)   # peak 3, rms 3 / sqrt(200)
+
+
+def test_metrics_of_a_zero_record_are_nan_ratios():
+    m = cm.comfort_metrics(np.zeros(2000), 200.0)
+    assert m["aw_m_s2"] == 0.0 and m["comfort_reaction"] == "not uncomfortable"
+    for key in ("crest_factor", "mtvv_ratio", "vdv_ratio"):
+        assert isinstance(m[key], float) and math.isnan(m[key]), key
+    assert m["basic_method_sufficient"] is False
+    assert set(m) == {"aw_m_s2", "crest_factor", "mtvv_m_s2", "vdv_m_s175", "comfort_reaction", "mtvv_ratio",
+                      "vdv_ratio", "basic_method_sufficient", "duration_s"}
+    m2 = cm.comfort_metrics(np.zeros((2, 2000)), 200.0)
+    assert m2["vdv_ratio"].dtype == np.float64 and np.all(np.isnan(m2["vdv_ratio"]))
+
+
+def test_running_rms_integrates_over_one_second_by_default():
+    fs = 50.0
+    out = cm.running_rms(np.ones(200), fs)
+    assert out.shape == (200 - 50 + 1,)
+    np.testing.assert_allclose(out, 1.0)
+
+
+# ----------------------------------------------------------------- health zone and warnings
+def test_health_zone_is_a_str_for_scalar_input_and_an_array_otherwise():
+    z = cm.health_zone(0.3, 8 * 3600.0)
+    assert type(z) is str and z == "below caution zone"
+    za = cm.health_zone([0.3, 0.6, 1.0], 8 * 3600.0)
+    assert isinstance(za, np.ndarray) and list(za) == list(cm.HEALTH_LABELS)
+
+
+def test_caution_zone_warns_outside_the_figure_range():
+    with pytest.warns(UserWarning, match=r"^exposure_s outside 10 min - 24 h, the range of ISO 2631-1 Figure B.1; "
+                                         r"the caution zone is extrapolated$"):
+        cm.health_caution_zone(300.0)
+
+
+# ----------------------------------------------------------------- evaluate_record and weighted_record
+def _record(n=4000, fs=200.0, seed=3, axes=("x", "y", "z")):
+    rng = np.random.default_rng(seed)
+    return {ax: rng.normal(0.0, s, n) for ax, s in zip(axes, (0.3, 0.2, 0.5, 0.1, 0.1, 0.1))}, fs
+
+
+def test_record_cells_left_empty_without_an_exposure():
+    acc, fs = _record()
+    df = cm.evaluate_record(acc, fs)
+    axes = df[df["axis"] != "combined"]
+    assert list(axes["health_zone"]) == ["", "", ""]            # health columns empty: no exposure given
+    assert list(axes["dominant_axis"]) == ["", "", ""]
+    assert axes["exposure_s"].isna().all()
+    comb = df[df["axis"] == "combined"].iloc[0]
+    assert comb["purpose"] == "vibration total value" and comb["dominant_axis"] == "z"
+    df2 = cm.evaluate_record(acc, fs, exposure_s=3600.0)
+    assert (df2["exposure_s"] == 3600.0).all()
+
+
+def test_record_exposure_check_and_the_figure_range_warning():
+    acc, fs = _record()
+    with pytest.raises(ValueError, match=r"^exposure_s: expected a positive duration in s, got -1$"):
+        cm.evaluate_record(acc, fs, exposure_s=-1)
+    with pytest.warns(UserWarning, match="the caution zone is extrapolated"):
+        cm.evaluate_record(acc, fs, exposure_s=86400.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cm.evaluate_record(acc, fs, exposure_s=86400.0)          # the figure's end is inside its range
+
+
+def test_rotational_axes_fill_the_rad_columns_and_a_zero_axis_leaves_the_flags_empty():
+    rng = np.random.default_rng(4)
+    fs = 200.0
+    acc = {"z": rng.normal(0, 0.5, 4000), "rx": rng.normal(0, 0.2, 4000), "x": np.zeros(4000)}
+    df = cm.evaluate_record(acc, fs).set_index("axis")
+    rx = df.loc["rx"]
+    aw = cm.weight_signal(acc["rx"], fs, weighting="We")
+    assert rx["aw_rad_s2"] == pytest.approx(np.sqrt(np.mean(aw**2)), rel=1e-12)
+    assert rx["mtvv_rad_s2"] == pytest.approx(cm.mtvv(aw, fs), rel=1e-12)
+    assert rx["vdv_rad_s175"] == pytest.approx(cm.vdv(aw, fs), rel=1e-12)
+    assert math.isnan(rx["aw_m_s2"]) and math.isnan(rx["mtvv_m_s2"]) and math.isnan(rx["vdv_m_s175"])
+    x = df.loc["x"]
+    assert x["aw_m_s2"] == 0.0
+    for col in ("crest_factor_exceeded", "mtvv_ratio_exceeded", "vdv_ratio_exceeded", "basic_method_sufficient"):
+        assert x[col] is pd.NA, col
+
+
+def test_motion_sickness_row_uses_the_chosen_method():
+    rng = np.random.default_rng(5)
+    fs = 200.0
+    z = rng.normal(0, 0.5, 4000)
+    df = cm.evaluate_record({"z": z}, fs, motion_sickness=True, method="iir")
+    wf = df[df["weighting"] == "Wf"].iloc[0]
+    a = cm.weight_signal(z, fs, method="iir", weighting="Wf")
+    assert wf["aw_m_s2"] == pytest.approx(np.sqrt(np.mean(a**2)), rel=1e-12)
+    assert wf["msdv_m_s15"] == pytest.approx(np.sqrt(np.sum(a**2) / fs), rel=1e-12)
+
+
+def test_weighted_record_weights_each_axis_with_its_iso_weighting():
+    acc, fs = _record(axes=("z", "x", "y"))
+    out = cm.weighted_record(acc, fs)
+    assert list(out) == [("x", "Wd"), ("y", "Wd"), ("z", "Wk")]          # record order, seat weightings
+    for (ax, w), a in out.items():
+        np.testing.assert_array_equal(a, cm.weight_signal(acc[ax], fs, weighting=w))
+    t = np.arange(4000) / fs
+    out2 = cm.weighted_record(acc, t_s=t, weightings={"x": "Wk"}, motion_sickness=True, method="iir")
+    assert list(out2) == [("x", "Wk"), ("y", "Wd"), ("z", "Wk"), ("z", "Wf")]
+    np.testing.assert_allclose(out2[("x", "Wk")], cm.weight_signal(acc["x"], fs, method="iir", weighting="Wk"),
+                               rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(out2[("z", "Wf")], cm.weight_signal(acc["z"], fs, method="iir", weighting="Wf"),
+                               rtol=1e-9, atol=1e-12)
+    with pytest.raises(ValueError, match=r"^motion_sickness: the Wf evaluation needs the z axis in the record$"):
+        cm.weighted_record({"x": acc["x"]}, fs, motion_sickness=True)
+    back = cm.weighted_record({"x": acc["x"]}, fs, location="backrest")
+    assert list(back) == [("x", "Wc")]
+
+
+def test_sample_times_are_checked():
+    z = np.ones(10)
+    with pytest.raises(ValueError, match=r"^t_s must be a numeric array of sample times in s$"):
+        cm.evaluate_record({"z": z}, t_s="abc")
+    with pytest.raises(ValueError, match=r"^t_s must be uniformly increasing \(s\)"):
+        cm.weighted_record({"z": z}, t_s=np.zeros(10))
+
+
+def test_overall_total_value_message():
+    with pytest.raises(ValueError, match=r"^tables: each table must be an evaluate_record table with one "
+                                         r"'combined' row$"):
+        cm.overall_vibration_total_value([pd.DataFrame({"axis": ["z"]})])
+
+
+# ----------------------------------------------------------------- third-octave attributes
+def test_third_octave_attributes_are_parseval_consistent():
+    """A sine at a band centre: variance A^2/2; weighted mean square A^2/2 |W(f)|^2."""
+    fs, n, f0 = 100.0, 4000, 10.0 ** (10 / 10)           # band 10: 10 Hz, whole periods in the record
+    x = 0.7 * np.sin(2 * np.pi * f0 * np.arange(n) / fs)
+    df = cm.third_octave_spectrum(x, fs, weighting="Wk")
+    assert df.attrs["variance"] == pytest.approx(0.7**2 / 2, rel=1e-10)
+    assert df.attrs["weighted_ms_total"] == pytest.approx(0.7**2 / 2 * abs(cm.wk_response(f0)) ** 2, rel=1e-10)
+
+
+# ----------------------------------------------------------------- table readers
+def test_weighting_table_reader_details(tmp_path):
+    p = tmp_path / "w.csv"
+    p.write_text("weighting, table, nominal_frequency_hz, factor_x1000, note\n"
+                 "Wk, 3, 1, 482, a note\n"
+                 "Wd, 4, 2, 890.5, \n", encoding="utf-8")
+    df = cm.read_weighting_table(p)
+    assert list(df["weighting"]) == ["Wk", "Wd"]                 # blanks after the commas are skipped
+    assert list(df["note"]) == ["a note", ""]
+    np.testing.assert_allclose(df["print_half_unit"], [0.5e-3, 0.05e-3])
+    p.write_text("weighting,nominal_frequency_hz,factor_x1000\nWk,1,482\nWz,2,500\n", encoding="utf-8")
+    with pytest.raises(DataError, match=r"column 'weighting' has unknown weightings in data rows \[2\]; "
+                                        r"expected one of Wk, Wd, Wc, We, Wf$"):
+        cm.read_weighting_table(p)
+
+
+def test_wk_table_rejects_a_zero_frequency(tmp_path):
+    p = tmp_path / "wk.csv"
+    p.write_text("nominal_frequency_hz,wk_factor_x1000\n0,100\n1,482\n", encoding="utf-8")
+    with pytest.raises(DataError, match=r"column 'nominal_frequency_hz' must be > 0"):
+        cm.read_wk_table(p)
+
+
+# ----------------------------------------------------------------- parameter provenance
+ROLES = {"f1_hz": "high-pass corner)", "f2_hz": "low-pass corner)", "f3_hz": "numerator; inf = no zero)",
+         "f4_hz": "denominator)", "f5_hz": "numerator; inf = no step)", "f6_hz": "denominator; inf = no step)",
+         "k": "(gain constant K)"}
+
+
+def test_weighting_parameter_sets_have_units_sources_and_roles():
+    """Every parameter set has Wk's parameter names, Hz for corners and 1 for Q and K, a published source
+    and, for the corners and the gain, its role (with the meaning of inf)."""
+    built = cm._params(0.4, 100.0, 2.0, 2.0, 0.63, math.inf, 1.0, math.inf, 1.0)
+    assert list(built) == list(cm.WK_PARAMETERS)
+    assert built["q1"][0] == built["q2"][0] == 1 / math.sqrt(2)
+    for name, (value, unit, source) in built.items():
+        assert unit == ("Hz" if name.endswith("_hz") else "1"), name
+        assert source.startswith("published: ISO 2631-1:1997 Table A.2") or source.startswith("published: ISO 8041")
+        if name in ROLES:
+            assert source.endswith(ROLES[name]), name
+    assert built["k"][2].startswith("published: ISO 8041")
