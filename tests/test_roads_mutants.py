@@ -359,3 +359,150 @@ def test_road_frame_columns():
     f = roads.road_frame([0.0, 0.1], [1.0, 2.0], [3.0, 4.0])
     assert isinstance(f, pd.DataFrame) and f.values.tolist() == [[0.0, 1.0, 3.0], [0.1, 2.0, 4.0]]
     assert list(f.columns) == ["x_m", "z_left_m", "z_right_m"]
+
+
+# --- second pass: generation size, band lines, Gd arguments, spacing checks, classification details
+
+def test_generated_profile_has_the_documented_number_of_points():
+    """N = ceil(length / dx) + 1 rounded up to the next 5-smooth size: 999 + 1 = 1000 = 2^3 5^3 stays."""
+    x, z = roads.generate_profile("C", 99.9, 0.1, seed=1, n_min=0.05, n_max=5.0)
+    assert x.size == z.size == 1000
+    x, z = roads.generate_profile("C", 100.0, 0.1, seed=1, n_min=0.05, n_max=5.0)
+    assert x.size == 1024                  # 1001 -> 1024 = 2^10
+
+
+@pytest.mark.parametrize("n_points, lines", [(8, [1, 2, 3]), (9, [1, 2, 3, 4])])
+def test_band_lines_leave_out_only_a_real_nyquist_line(n_points, lines):
+    k, n = roads._band_lines(n_points, 1.0, 1e-6, 0.5)
+    assert list(k) == lines
+    np.testing.assert_allclose(n, np.array(lines) / n_points)
+
+
+def test_gd_arguments_exactly_one():
+    with pytest.raises(ValueError, match=r"^road_class / gd_n0: give one of them, not both \(got road_class='A', "
+                                         r"gd_n0=1e-06\)$"):
+        roads.iso8608_psd(1.0, road_class="A", gd_n0=1e-6)
+    with pytest.raises(ValueError, match=r"^road_class / gd_n0: one of them is required \(road_class one of "
+                                         r"A, B, C, D, E, F, G, H, or gd_n0 in m\^3\)$"):
+        roads.iso8608_psd(1.0)
+    with pytest.raises(ValueError, match=r"^gd_n0_m3: expected a positive finite number, got -1"):
+        roads.iso8608_class(-1)
+    with pytest.raises(ValueError, match=r"^n0: expected a positive finite number, got 0"):
+        roads.iso8608_psd(1.0, gd_n0=1e-6, n0=0)
+    with pytest.raises(ValueError):
+        roads.white_noise_filter_psd("abc", 0.05, 0.01, road_class="A")
+
+
+def test_short_profile_message_states_the_minimum_length():
+    with pytest.raises(ValueError) as e:
+        roads.generate_profile("A", 100.0, 0.1, seed=1, n_min=0.01, n_max=5.0)
+    assert str(e.value) == ("length_m: 100.0 m is shorter than 3/n_min = 300 m (n_min = 0.01 cycles/m); "
+                            "lengthen the profile or raise n_min")
+
+
+def _flat(n=64, dx=0.1):
+    x = dx * np.arange(n)
+    return x, 1e-3 * np.sin(2 * np.pi * x / 1.3)
+
+
+def test_distance_checks_name_x():
+    x, z = _flat()
+    bad = x.copy()
+    bad[5] = np.nan
+    with pytest.raises(ValueError, match=r"^x: distances must be finite$"):
+        roads.classify_profile(bad, z)
+    bad = x.copy()
+    bad[3] = bad[2]
+    with pytest.raises(ValueError, match=r"^x: distances must be strictly increasing \(first failure at index 3\)$"):
+        roads.classify_profile(bad, z)
+    for off in (1e-6, 0.01):             # 1e-5 and 10 % of the 0.1 m step: both beyond a millionth
+        bad = x.copy()
+        bad[10:] += off
+        with pytest.raises(ValueError, match=r"^x: sample spacing must be uniform \(median 0.1 m"):
+            roads.classify_profile(bad, z)
+    ok = x.copy()
+    ok[10:] += 5e-9                      # 5e-8 of the step: uniform
+    roads.envelope_filter(ok, z, 0.2)
+
+
+def test_detrend_is_exact_for_a_polynomial_at_any_chainage():
+    """A cubic of the distance is removed to rounding, also 1000 km down the road (x ~ 1e6 m)."""
+    x = 1.0e6 + 0.05 * np.arange(2001)
+    u = x - 1.0e6 - 50.0
+    z = 0.02 + 1e-3 * u - 2e-5 * u**2 + 3e-7 * u**3
+    res = roads.detrend_profile(x, z, order=3)
+    assert np.max(np.abs(res)) < 1e-9
+
+
+def test_classify_profile_checks_name_their_argument():
+    x, z = _flat(200, 0.5)                # Nyquist 1 cycle/m
+    with pytest.raises(ValueError, match=r"^n_min: expected a positive finite number, got -1"):
+        roads.classify_profile(x, z, n_min=-1)
+    with pytest.raises(ValueError, match=r"^n_max: expected a positive finite number, got 0"):
+        roads.classify_profile(x, z, n_max=0)
+    with pytest.raises(ValueError, match=r"^n_min: 1.0 cycles/m is above the Nyquist wavenumber 1 of dx = 0.5 m$"):
+        roads.classify_profile(x, z, n_min=1.0, n_max=2.0)
+    with pytest.raises(ValueError, match=r"^nperseg: 7 samples is too short for a PSD$"):
+        roads.classify_profile(x, z, n_min=0.1, n_max=0.9, nperseg=7)
+
+
+def test_eight_samples_are_enough_for_a_psd_segment():
+    x, z = roads.generate_profile("C", 60.0, 0.05, seed=3, n_min=0.05, n_max=10.0)
+    r = roads.classify_profile(x, z, n_min=2.0, n_max=9.0, nperseg=8, min_lines=1)
+    assert r["nperseg"] == 8
+    np.testing.assert_allclose(r["band_freq_cyc_per_m"], [2.5, 5.0, 7.5])   # lines k / (8 dx)
+
+
+def test_too_short_record_message_gives_the_resolution():
+    x, z = _flat(64, 0.1)
+    with pytest.raises(ValueError, match=r"^x: record too short for the band 0.3..0.5 cycles/m "
+                                         r"\(resolution 0.625 cycles/m\); need a longer profile$"):
+        roads.classify_profile(x, z, n_min=0.3, n_max=0.5, nperseg=16)   # lines k / (16 dx)
+
+
+def test_default_welch_segment_and_result_keys():
+    x, z = roads.generate_profile("B", 1000.0, 0.05, seed=4)
+    r = roads.classify_profile(x, z)
+    assert r["nperseg"] == 2 ** math.ceil(math.log2(4.0 / (0.011 * 0.05))) == 8192
+    assert set(r) == {"gd_n0_line_m3", "gd_n0_line_free_m3", "waviness_line", "n_lines", "line_dof", "line_log_bias",
+                      "iso_class_band_free", "iso_class_line", "iso_class_line_free", "gd_n0_spread_m3", "borderline",
+                      "nearest_limit_m3", "limit_ratio", "gd_n0_m3", "waviness", "gd_n0_fit_m3", "iso_class",
+                      "n_min_used", "n_max_used", "n_bands", "band_freq_cyc_per_m", "band_psd_m3", "freq_cyc_per_m",
+                      "psd_m3", "nperseg", "rms_m"}
+    assert r["n_bands"] == r["band_freq_cyc_per_m"].size
+    assert r["rms_m"] == pytest.approx(np.std(roads.detrend_profile(x, z)), rel=1e-12)
+    limits = roads.class_limits_m3()
+    d = np.abs(np.log(limits / r["gd_n0_m3"]))
+    assert r["nearest_limit_m3"] == limits[np.argmin(d)]
+    assert r["limit_ratio"] == pytest.approx(r["gd_n0_m3"] / r["nearest_limit_m3"], rel=1e-12)
+
+
+@pytest.mark.parametrize("min_lines", [5, 7, 40])
+def test_band_merging_rule(min_lines):
+    """Bands of round(b log2(n / n0)) merged upwards until each holds >= min_lines lines; what is left at
+    the top joins the last group (or is the only group). Recomputed from the returned Welch lines."""
+    x, z = roads.generate_profile("C", 400.0, 0.1, seed=5, n_max=5.0)
+    r = roads.classify_profile(x, z, min_lines=min_lines)
+    f, p = r["freq_cyc_per_m"], r["psd_m3"]
+    sel = (f >= 0.011) & (f <= min(2.83, 5.0)) & (f < 5.0) & (f > 0)
+    fs_, ps_ = f[sel], p[sel]
+    idx = np.round(3 * np.log2(fs_ / 0.1)).astype(int)
+    groups, pending = [], []
+    for b in np.unique(idx):
+        pending += list(np.flatnonzero(idx == b))
+        if len(pending) >= min_lines:
+            groups.append(pending)
+            pending = []
+    if pending:
+        if groups:
+            groups[-1] = groups[-1] + pending
+        else:
+            groups.append(pending)
+    np.testing.assert_allclose(r["band_freq_cyc_per_m"], [np.exp(np.mean(np.log(fs_[g]))) for g in groups], rtol=1e-12)
+    np.testing.assert_allclose(r["band_psd_m3"], [np.mean(ps_[g]) for g in groups], rtol=1e-12)
+
+
+def test_the_comma_hint_only_for_files_without_a_decimal_point(tmp_path):
+    text = "".join(f"{0.25 * i:.2f},{0.001 * i:.3f}\n" for i in range(20)) + "5.00,20000.0\n"
+    msg = _err(tmp_path, text)
+    assert "outside the physical range" in msg and "decimal comma" not in msg
