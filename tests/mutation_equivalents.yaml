@@ -500,3 +500,422 @@ equivalents:
   mutated: df["wk_factor"] = df["wk_factor_x1000"].to_numpy(dtype=None) / 1000.0
   reason: read_table leaves wk_factor_x1000 numeric (it checks it positive); an int64 column divided by 1000.0 gives the same
     float64 values as converting it to float first (integers below 2**53 convert exactly).
+
+- module: effects
+  function: _append
+  mutant: seatvib.effects.x__append__mutmut_13
+  original: 'col = lambda xs: [np.asarray(x, float).reshape(-1, 1) for x in xs]  # noqa: E731'
+  mutated: 'col = lambda xs: [np.asarray(x, None).reshape(-1, 1) for x in xs]  # noqa: E731'
+  reason: np.asarray(x, None) keeps the dtype; the column is then stacked with np.hstack onto the float theta, which promotes
+    it to float64 with the same values.
+
+- module: effects
+  function: _append
+  mutant: seatvib.effects.x__append__mutmut_15
+  original: 'col = lambda xs: [np.asarray(x, float).reshape(-1, 1) for x in xs]  # noqa: E731'
+  mutated: 'col = lambda xs: [np.asarray(x, ).reshape(-1, 1) for x in xs]  # noqa: E731'
+  reason: np.asarray(x) keeps the dtype; the column is then stacked with np.hstack onto the float theta, which promotes it
+    to float64 with the same values.
+
+- module: effects
+  function: _append
+  mutant: seatvib.effects.x__append__mutmut_17
+  original: 'col = lambda xs: [np.asarray(x, float).reshape(-1, 1) for x in xs]  # noqa: E731'
+  mutated: 'col = lambda xs: [np.asarray(x, float).reshape(-2, 1) for x in xs]  # noqa: E731'
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_12
+  original: eta = np.where(seat[None, :], e[:, :1], e[:, 1:2])
+  mutated: eta = np.where(seat[None, :], e[:, :1], e[:, 1:3])
+  reason: e has exactly the effect's two columns (BoundEffect.map checks the count; combine hands each effect its own slice),
+    so e[:, 1:3] is e[:, 1:2].
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_15
+  original: return Mapped(mp.theta, loss_factor=eta, damping_exponent=mp.damping_exponent,
+  mutated: return Mapped(mp.theta, loss_factor=eta, damping_exponent=None,
+  reason: 'the damping law is always None when hysteretic_damping maps: BoundEffect.map starts from Mapped(theta), and combine
+    applies effects by ascending order, where frequency_dependent_damping (order 4), the only effect that sets a law, comes
+    after hysteretic_damping (order 3).'
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_16
+  original: damping_ref_hz=mp.damping_ref_hz)
+  mutated: damping_ref_hz=None)
+  reason: 'the damping law is always None when hysteretic_damping maps: BoundEffect.map starts from Mapped(theta), and combine
+    applies effects by ascending order, where frequency_dependent_damping (order 4), the only effect that sets a law, comes
+    after hysteretic_damping (order 3).'
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_19
+  original:
+  - return Mapped(mp.theta, loss_factor=eta, damping_exponent=mp.damping_exponent,
+  - damping_ref_hz=mp.damping_ref_hz)
+  mutated: return Mapped(mp.theta, loss_factor=eta, damping_ref_hz=mp.damping_ref_hz)
+  reason: 'the damping law is always None when hysteretic_damping maps: BoundEffect.map starts from Mapped(theta), and combine
+    applies effects by ascending order, where frequency_dependent_damping (order 4), the only effect that sets a law, comes
+    after hysteretic_damping (order 3).'
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_20
+  original: damping_ref_hz=mp.damping_ref_hz)
+  mutated: )
+  reason: 'the damping law is always None when hysteretic_damping maps: BoundEffect.map starts from Mapped(theta), and combine
+    applies effects by ascending order, where frequency_dependent_damping (order 4), the only effect that sets a law, comes
+    after hysteretic_damping (order 3).'
+
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_72
+  original: m = np.array(mp.theta[:, base.mass_slice], dtype=float)
+  mutated: m = np.array(mp.theta[:, base.mass_slice], dtype=None)
+  reason: mp.theta is float64 (BoundEffect.map builds it with dtype=float), so np.array copies it with the same dtype either
+    way.
+
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_74
+  original: m = np.array(mp.theta[:, base.mass_slice], dtype=float)
+  mutated: m = np.array(mp.theta[:, base.mass_slice], )
+  reason: mp.theta is float64 (BoundEffect.map builds it with dtype=float), so np.array copies it with the same dtype either
+    way.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_1
+  original: 'reroute_seat_to: str | None = None, description: str = "") -> LumpedModel:'
+  mutated: 'reroute_seat_to: str | None = None, description: str = "XXXX") -> LumpedModel:'
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_33
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get(None, "")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_34
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("description", None)
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_35
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_36
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("description", )
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_37
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("XXdescriptionXX", "")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_38
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("DESCRIPTION", "")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_39
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("description", "XXXX")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_41
+  original: d["stht_output"] = base.mass_names[base.stht_output]
+  mutated: d["XXstht_outputXX"] = base.mass_names[base.stht_output]
+  reason: base.to_dict() already holds this key with the same value (LumpedModel.to_dict writes stht_output as the mass name
+    and total_mass_kg), so the assignment only rewrites it.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_42
+  original: d["stht_output"] = base.mass_names[base.stht_output]
+  mutated: d["STHT_OUTPUT"] = base.mass_names[base.stht_output]
+  reason: base.to_dict() already holds this key with the same value (LumpedModel.to_dict writes stht_output as the mass name
+    and total_mass_kg), so the assignment only rewrites it.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_44
+  original: d["total_mass_kg"] = base.total_mass_kg
+  mutated: d["XXtotal_mass_kgXX"] = base.total_mass_kg
+  reason: base.to_dict() already holds this key with the same value (LumpedModel.to_dict writes stht_output as the mass name
+    and total_mass_kg), so the assignment only rewrites it.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_45
+  original: d["total_mass_kg"] = base.total_mass_kg
+  mutated: d["TOTAL_MASS_KG"] = base.total_mass_kg
+  reason: base.to_dict() already holds this key with the same value (LumpedModel.to_dict writes stht_output as the mass name
+    and total_mass_kg), so the assignment only rewrites it.
+
+- module: effects
+  function: _seat_links
+  mutant: seatvib.effects.x__seat_links__mutmut_2
+  original: return np.array([(-1 in l) for l in model.links], dtype=bool)
+  mutated: return np.array([(-1 in l) for l in model.links], dtype=None)
+  reason: numpy makes a bool array from a list of Python bools without being told.
+
+- module: effects
+  function: _seat_links
+  mutant: seatvib.effects.x__seat_links__mutmut_4
+  original: return np.array([(-1 in l) for l in model.links], dtype=bool)
+  mutated: return np.array([(-1 in l) for l in model.links], )
+  reason: numpy makes a bool array from a list of Python bools without being told.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_4
+  original: f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+  mutated: f = np.atleast_1d(np.asarray(freq_hz, dtype=None))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_6
+  original: f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+  mutated: f = np.atleast_1d(np.asarray(freq_hz, ))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_33
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(None), (N,))
+  reason: ndarray.reshape(None) leaves the shape unchanged and the value is a 1-D array (a damping law per population row)
+    in every caller, so reshape(-1) is the same.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_35
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=None).reshape(-1), (N,))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_37
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, ).reshape(-1), (N,))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_39
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-2), (N,))
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_44
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(None)
+  reason: ndarray.reshape(None) leaves the shape unchanged and the value is a 1-D array (a damping law per population row)
+    in every caller, so reshape(-1) is the same.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_46
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, None).reshape(-1)
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_48
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, ).reshape(-1)
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_50
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-2)
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_4
+  original: f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+  mutated: f = np.atleast_1d(np.asarray(freq_hz, dtype=None))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_6
+  original: f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+  mutated: f = np.atleast_1d(np.asarray(freq_hz, ))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_23
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(None), (N,))
+  reason: ndarray.reshape(None) leaves the shape unchanged and the value is a 1-D array (a damping law per population row)
+    in every caller, so reshape(-1) is the same.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_25
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, None).reshape(-1), (N,))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_27
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, ).reshape(-1), (N,))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_29
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-2), (N,))
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_34
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(None)
+  reason: ndarray.reshape(None) leaves the shape unchanged and the value is a 1-D array (a damping law per population row)
+    in every caller, so reshape(-1) is the same.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_36
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, None).reshape(-1)
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_38
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, ).reshape(-1)
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_40
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-2)
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_64
+  original: M, C, K, b_k, b_c = model.matrices(th, loss_factor=None if mapped.loss_factor is None else eta)
+  mutated: M, C, K, b_k, b_c = model.matrices(th, loss_factor=None if (mapped.loss_factor is None) and False else eta)
+  reason: 'without loss factors eta is all zeros, and LumpedModel.matrices with a zero loss factor gives K (1 + 0j): the same
+    complex values the real K takes in the complex solve, so T, F and the derivatives are unchanged.'
+
+- module: effects
+  function: BoundEffect.map
+  mutant: seatvib.effects.xǁBoundEffectǁmap__mutmut_4
+  original: bt = np.atleast_2d(np.asarray(base_theta, dtype=float))
+  mutated: bt = np.atleast_2d(np.asarray(base_theta, dtype=None))
+  reason: bt is used only for its shape before np.array(bt, dtype=float) makes the float copy handed on.
+
+- module: effects
+  function: BoundEffect.map
+  mutant: seatvib.effects.xǁBoundEffectǁmap__mutmut_6
+  original: bt = np.atleast_2d(np.asarray(base_theta, dtype=float))
+  mutated: bt = np.atleast_2d(np.asarray(base_theta, ))
+  reason: bt is used only for its shape before np.array(bt, dtype=float) makes the float copy handed on.
+
+- module: effects
+  function: BoundEffect.map
+  mutant: seatvib.effects.xǁBoundEffectǁmap__mutmut_52
+  original: return self._map(Mapped(np.array(bt, dtype=float)), e)
+  mutated: return self._map(Mapped(np.array(bt, dtype=None)), e)
+  reason: bt is already float64 (np.asarray(base_theta, dtype=float) above), so the copy has the same dtype.
+
+- module: effects
+  function: BoundEffect.map
+  mutant: seatvib.effects.xǁBoundEffectǁmap__mutmut_54
+  original: return self._map(Mapped(np.array(bt, dtype=float)), e)
+  mutated: return self._map(Mapped(np.array(bt, )), e)
+  reason: bt is already float64 (np.asarray(base_theta, dtype=float) above), so the copy has the same dtype.
+
+- module: effects
+  function: Effect.encode
+  mutant: seatvib.effects.xǁEffectǁencode__mutmut_4
+  original: v = np.atleast_1d(np.asarray(values, dtype=float))
+  mutated: v = np.atleast_1d(np.asarray(values, dtype=None))
+  reason: each column goes through EffectParam.encode, which converts to float; without parameters the result is np.zeros
+    (float) of the leading shape.
+
+- module: effects
+  function: Effect.encode
+  mutant: seatvib.effects.xǁEffectǁencode__mutmut_6
+  original: v = np.atleast_1d(np.asarray(values, dtype=float))
+  mutated: v = np.atleast_1d(np.asarray(values, ))
+  reason: each column goes through EffectParam.encode, which converts to float; without parameters the result is np.zeros
+    (float) of the leading shape.
+
+- module: effects
+  function: Effect.decode
+  mutant: seatvib.effects.xǁEffectǁdecode__mutmut_4
+  original: x = np.atleast_1d(np.asarray(x, dtype=float))
+  mutated: x = np.atleast_1d(np.asarray(x, dtype=None))
+  reason: each column goes through EffectParam.decode, which converts to float; without parameters the result is np.zeros
+    (float) of the leading shape.
+
+- module: effects
+  function: Effect.decode
+  mutant: seatvib.effects.xǁEffectǁdecode__mutmut_6
+  original: x = np.atleast_1d(np.asarray(x, dtype=float))
+  mutated: x = np.atleast_1d(np.asarray(x, ))
+  reason: each column goes through EffectParam.decode, which converts to float; without parameters the result is np.zeros
+    (float) of the leading shape.

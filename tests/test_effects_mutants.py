@@ -241,3 +241,53 @@ def test_effect_size_is_zero_for_a_vanishing_effect_and_the_rms_log_ratio_otherw
     d = np.concatenate([np.log(ext[r] / base[r]) for r in ("stht", "apm")], axis=1)
     assert effect_size(b, paper_model.defaults, e, F, responses=("stht", "apm"))[0] == pytest.approx(
         np.sqrt(np.mean(d**2)), rel=1e-12)
+
+
+# ----------------------------------------------------------------- second pass
+@pytest.mark.parametrize("f", [[0.0, 1.0], [-1.0, 2.0], [np.nan, 1.0], [1.0, np.inf]])
+def test_damping_law_path_checks_the_frequencies(paper_model, f):
+    mapped = Mapped(paper_model.defaults[None], damping_exponent=np.array([0.2]))
+    with pytest.raises(ValueError, match=r"^freq_hz: frequencies must be positive and finite$"):
+        extended_magnitudes(paper_model, mapped, f)
+
+
+def test_extended_models_carry_their_description_source_label_and_parameter_provenance(paper_model):
+    back = EFFECTS["backrest_support"].bind(paper_model).model
+    assert back.description == "base model plus a backrest spring-damper from the back segment to the seat"
+    assert back.path == f"<{paper_model.name}+backrest>"
+    cush = EFFECTS["seat_cushion"].bind(paper_model).model
+    assert cush.description == ("base model on a compliant seat cushion (mass, spring, damper) above the "
+                                "platform")
+    visc = EFFECTS["visceral_mode"].bind(paper_model).model
+    units = {"m": "kg", "k": "N/m", "c": "N s/m"}
+    for model in (back, cush, visc):
+        new = [p for p in model.params if p.name not in paper_model.param_names]
+        assert new, model.name
+        for p in new:
+            assert p.unit == units[p.kind] and p.source == "effect parameter", (model.name, p)
+
+
+def test_extended_model_defaults_are_the_effect_start_values(paper_model):
+    for name in ("backrest_support", "seat_cushion"):
+        e = EFFECTS[name]
+        model = e.bind(paper_model).model
+        got = dict(zip(model.param_names, model.defaults))
+        assert [got[p.name] for p in e.params] == list(e.start), name
+
+
+def test_missing_back_segment_names_the_effect(paper_model):
+    from seatvib.models import model_from_dict
+
+    base = model_from_dict({"name": "b1", "masses": [{"name": "m1", "value": 50.0}],
+                            "links": [{"between": ["seat", "m1"], "k": {"name": "k1", "value": 5e4},
+                                       "c": {"name": "c1", "value": 1e3}}]})
+    with pytest.raises(ValueError, match=r"^effect 'backrest_support': base model 'b1' has no mass 'm5'"):
+        EFFECTS["backrest_support"].bind(base)
+
+
+def test_prior_coordinates_are_floats_and_keep_the_leading_shape():
+    p = _p(lower=-1.0, upper=3.0, start=0.0)
+    assert p.encode([1, 2]).dtype == np.float64 and p.decode([1, 2]).dtype == np.float64
+    for shape in [(0,), (4, 0), (2, 3, 0)]:
+        assert NONE.encode(np.zeros(shape)).shape == shape
+        assert NONE.decode(np.zeros(shape)).shape == shape
