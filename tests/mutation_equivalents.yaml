@@ -919,3 +919,19 @@ equivalents:
   mutated: x = np.atleast_1d(np.asarray(x, ))
   reason: each column goes through EffectParam.decode, which converts to float; without parameters the result is np.zeros
     (float) of the leading shape.
+
+- module: comfort
+  function: _digital_eval
+  mutant: seatvib.comfort.x__digital_eval__mutmut_15
+  original: num = np.prod(zz[:, None] - z[None, :], axis=1) if z.size else np.ones_like(zz)
+  mutated: num = np.prod(zz[:, None] - z[None, :], axis=None) if z.size else np.ones_like(zz)
+  reason: the one caller, _matched_section, evaluates at a single frequency (f_hz of shape (1,)), so the product over all
+    of the (1, n) array equals the product along axis 1 and [0] picks the same number.
+
+- module: comfort
+  function: _digital_eval
+  mutant: seatvib.comfort.x__digital_eval__mutmut_25
+  original: den = np.prod(zz[:, None] - p[None, :], axis=1) if p.size else np.ones_like(zz)
+  mutated: den = np.prod(zz[:, None] - p[None, :], axis=None) if p.size else np.ones_like(zz)
+  reason: the one caller, _matched_section, evaluates at a single frequency (f_hz of shape (1,)), so the product over all
+    of the (1, n) array equals the product along axis 1 and [0] picks the same number.
