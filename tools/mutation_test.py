@@ -9,7 +9,7 @@
 Each module is mutated alone and checked against the test files that exercise it (``TESTS`` below;
 the workflow, report, study and CLI tests are left out: they are slow and test the glue). Work happens
 in a scratch copy, ``build/mutation/<module>/`` (git-ignored): the checkout's ``src/``, ``tests/``,
-``resources/``, ``workflow/schemas/`` and ``pyproject.toml`` with a ``[tool.mutmut]`` section added.
+``resources/``, ``config/``, ``workflow/schemas/`` and ``pyproject.toml`` with a ``[tool.mutmut]`` section added.
 mutmut runs there with one worker (``--max-children 1``: the tests share the machine); its results are
 kept, so a second run re-tests only mutants whose function or tests changed.
 
@@ -55,11 +55,14 @@ TESTS = {
     "roads": ["test_roads.py", "test_roads_classify.py", "test_properties.py", "test_roads_mutants.py"],
     "comfort": ["test_comfort.py", "test_comfort_weightings.py", "test_properties.py", "test_comfort_mutants.py"],
     "vehicle": ["test_vehicle.py", "test_vehicle_engines.py", "test_vehicle_system.py", "test_vehicle_mutants.py"],
-    "fit": ["test_fit.py", "test_properties.py", "test_fit_mutants.py"],
+    "fit": ["test_fit.py", "test_fit_kernel.py", "test_fit_converged.py", "test_properties.py", "test_fit_mutants.py"],
     # test_discovery.py is left out: it exercises effects only through the evidence workflow, about 20 s
     # of tests per mutant (a full run would take hours of one core)
     "effects": ["test_effects.py", "test_effects_mutants.py"],
 }
+
+#: module -> extra pytest arguments (the converged-fit runs marked slow take minutes per mutant)
+PYTEST_EXTRA = {"fit": ["-m", "not slow"]}
 
 #: module -> functions handed to numba.njit at run time (kept unmutated: see the module docstring)
 NUMBA_JITTED = {"vehicle": ["_etd2_loop", "_fir_decimate_loop"]}
@@ -98,7 +101,7 @@ def _mark_jitted(path: Path, names: list[str]) -> None:
 def prepare(module: str, work: Path, tests: list[str]) -> None:
     """Scratch project for ``module`` under ``work`` (previous mutmut results kept)."""
     work.mkdir(parents=True, exist_ok=True)
-    for name in ("src", "tests", "resources"):
+    for name in ("src", "tests", "resources", "config"):   # config: the vehicle scenarios read config.yaml
         _copytree(ROOT / name, work / name)
     _copytree(ROOT / "workflow" / "schemas", work / "workflow" / "schemas")
     if module in NUMBA_JITTED:
@@ -110,9 +113,9 @@ def prepare(module: str, work: Path, tests: list[str]) -> None:
 [tool.mutmut]
 source_paths = ["src"]
 only_mutate = ["src/seatvib/{module}.py"]
-also_copy = ["resources", "workflow"]
+also_copy = ["resources", "workflow", "config"]
 pytest_add_cli_args_test_selection = {lst(tests)}
-pytest_add_cli_args = ["-p", "no:cacheprovider", "-p", "no:randomly", "-q"]
+pytest_add_cli_args = {lst(["-p", "no:cacheprovider", "-p", "no:randomly", "-q", *PYTEST_EXTRA.get(module, [])])}
 use_git_change_detection = false
 """
     (work / "pyproject.toml").write_text(toml, encoding="utf-8")
