@@ -935,3 +935,67 @@ equivalents:
   mutated: den = np.prod(zz[:, None] - p[None, :], axis=None) if p.size else np.ones_like(zz)
   reason: the one caller, _matched_section, evaluates at a single frequency (f_hz of shape (1,)), so the product over all
     of the (1, n) array equals the product along axis 1 and [0] picks the same number.
+
+- module: effects
+  function: _bind_cushion
+  mutant: seatvib.effects.x__bind_cushion__mutmut_28
+  original: '[{"name": "m_c", "label": "Seat cushion", "value": 1.0, "unit": "kg", "source": "effect parameter"}],'
+  mutated: '[{"name": "m_c", "label": "Seat cushion", "value": 1.0, "XXunitXX": "kg", "source": "effect parameter"}],'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _bind_cushion
+  mutant: seatvib.effects.x__bind_cushion__mutmut_29
+  original: '[{"name": "m_c", "label": "Seat cushion", "value": 1.0, "unit": "kg", "source": "effect parameter"}],'
+  mutated: '[{"name": "m_c", "label": "Seat cushion", "value": 1.0, "UNIT": "kg", "source": "effect parameter"}],'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_40
+  original: '[{"name": "m_v", "label": "Viscera", "value": 1.0, "unit": "kg", "source": "effect parameter"}],'
+  mutated: '[{"name": "m_v", "label": "Viscera", "value": 1.0, "XXunitXX": "kg", "source": "effect parameter"}],'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_41
+  original: '[{"name": "m_v", "label": "Viscera", "value": 1.0, "unit": "kg", "source": "effect parameter"}],'
+  mutated: '[{"name": "m_v", "label": "Viscera", "value": 1.0, "UNIT": "kg", "source": "effect parameter"}],'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _link
+  mutant: seatvib.effects.x__link__mutmut_9
+  original: 'return {"between": [a, b], "k": {"name": k, "value": kval, "unit": "N/m", "source": "effect parameter"},'
+  mutated: 'return {"between": [a, b], "k": {"name": k, "value": kval, "XXunitXX": "N/m", "source": "effect parameter"},'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _link
+  mutant: seatvib.effects.x__link__mutmut_10
+  original: 'return {"between": [a, b], "k": {"name": k, "value": kval, "unit": "N/m", "source": "effect parameter"},'
+  mutated: 'return {"between": [a, b], "k": {"name": k, "value": kval, "UNIT": "N/m", "source": "effect parameter"},'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _link
+  mutant: seatvib.effects.x__link__mutmut_24
+  original: '"c": {"name": c, "value": cval, "unit": "N s/m", "source": "effect parameter"}}'
+  mutated: '"c": {"name": c, "value": cval, "XXunitXX": "N s/m", "source": "effect parameter"}}'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _link
+  mutant: seatvib.effects.x__link__mutmut_25
+  original: '"c": {"name": c, "value": cval, "unit": "N s/m", "source": "effect parameter"}}'
+  mutated: '"c": {"name": c, "value": cval, "UNIT": "N s/m", "source": "effect parameter"}}'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
