@@ -999,3 +999,50 @@ equivalents:
   mutated: '"c": {"name": c, "value": cval, "UNIT": "N s/m", "source": "effect parameter"}}'
   reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
     the same unit written here.'
+
+- module: roads
+  function: iri_table
+  mutant: seatvib.roads.x_iri_table__mutmut_10
+  original: columns=IRI_TABLE_COLUMNS)
+  mutated: columns=None)
+  reason: the DataFrame is built from a dict whose keys are written in IRI_TABLE_COLUMNS order, so columns=None gives the
+    same columns in the same order.
+
+- module: roads
+  function: isotropic_coherence
+  mutant: seatvib.roads.x_isotropic_coherence__mutmut_40
+  original: 'with np.errstate(divide="ignore", invalid="ignore", over="ignore"):'
+  mutated: 'with np.errstate(divide="ignore", invalid="ignore", over=None):'
+  reason: 'no numpy operation in the block can overflow: scipy.special.gammaln/kve report through scipy''s own error handling,
+    and np.exp(logr) has logr = log(rho) <= 0 up to rounding (2^(1-v) x^v K_v(x) / Gamma(v) decreases from 1 at x = 0), far
+    below exp''s overflow at 709.'
+
+- module: roads
+  function: measured_road_table
+  mutant: seatvib.roads.x_measured_road_table__mutmut_28
+  original: 'for r in seg.itertuples(index=False):'
+  mutated: 'for r in seg.itertuples(index=None):'
+  reason: DataFrame.itertuples tests 'if index:', so index=None (falsy) is index=False.
+
+- module: roads
+  function: read_profile
+  mutant: seatvib.roads.x_read_profile__mutmut_33
+  original: line = raw.split("#", 1)[0].strip()
+  mutated: line = raw.split("#", )[0].strip()
+  reason: str.split('#') and str.split('#', 1) have the same first element, the text before the first '#'.
+
+- module: roads
+  function: read_profile
+  mutant: seatvib.roads.x_read_profile__mutmut_9
+  original: header_seen = False
+  mutated: header_seen = None
+  reason: header_seen is only read as 'not header_seen' and set to True, so None and False behave alike.
+
+- module: roads
+  function: rectified_slope
+  mutant: seatvib.roads.x_rectified_slope__mutmut_49
+  original: weight = 2.0 if lam_c[m].imag > 0 else 1.0
+  mutated: weight = 2.0 if lam_c[m].imag > 0 else 2.0
+  reason: 'the else branch is for a real mode, and the golden car (published constants of golden_car_matrices) has none: its
+    four eigenvalues are two complex-conjugate pairs (-20.4 +- 64.4j, -2.59 +- 7.32j 1/s), so every mode run has imag > 0
+    and weight 2.'

@@ -391,6 +391,10 @@ def test_gd_arguments_exactly_one():
         roads.iso8608_psd(1.0, gd_n0=1e-6, n0=0)
     with pytest.raises(ValueError):
         roads.white_noise_filter_psd("abc", 0.05, 0.01, road_class="A")
+    with pytest.raises(ValueError, match=r"^gd_n0: expected a positive finite number, got -1"):
+        roads.iso8608_psd(1.0, gd_n0=-1)
+    with pytest.raises(ValueError, match=r"^n0: ISO 8608 class values are defined at n0 = 0.1 cycles/m"):
+        roads.iso8608_psd(1.0, road_class="A", n0=0.1 * (1 + 1e-10))     # within 1e-12 only
 
 
 def test_short_profile_message_states_the_minimum_length():
@@ -477,7 +481,7 @@ def test_default_welch_segment_and_result_keys():
     assert r["limit_ratio"] == pytest.approx(r["gd_n0_m3"] / r["nearest_limit_m3"], rel=1e-12)
 
 
-@pytest.mark.parametrize("min_lines", [5, 7, 40])
+@pytest.mark.parametrize("min_lines", [5, 40, 231, 300])   # 231: the top band (230 lines) is left over
 def test_band_merging_rule(min_lines):
     """Bands of round(b log2(n / n0)) merged upwards until each holds >= min_lines lines; what is left at
     the top joins the last group (or is the only group). Recomputed from the returned Welch lines."""
