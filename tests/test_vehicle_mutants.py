@@ -157,3 +157,63 @@ def test_road_rates_are_the_right_sided_slopes():
     np.testing.assert_allclose(r[1], 2.0 * np.array([2e-3, -2e-3, 1e-3, -1e-3]))
     r = road.rates([0.5])                                        # rear at x = 1, front at x = 2
     np.testing.assert_allclose(r[0], 2.0 * np.array([3e-3, -3e-3, 2e-3, -2e-3]))
+
+
+# ----------------------------------------------------------------- second pass
+def test_speed_duration_and_step_messages(vp):
+    x, zl, zr = _road()
+    with pytest.raises(ValueError, match=r"^speed_m_s: expected a positive speed in m/s, got -1$"):
+        V.track_frf(vp, [1.0], -1)
+    with pytest.raises(ValueError, match=r"^duration_s: expected a positive duration in s, got -1$"):
+        V._Road(x, zl, zr, 10.0, -1, 2.5)
+    with pytest.raises(ValueError, match=r"^z_right_m: has non-finite values$"):
+        V._Road(x, zl, np.where(x > 3, np.nan, zr), 10.0, 1.0, 2.5)
+    with pytest.raises(ValueError, match=r"^dt_s: the output interval 1/fs_out_hz = 0.01 s must be an integer "
+                                         r"multiple of dt_s = 0.003 s$"):
+        V.simulate(vp, x, zl, zr, 10.0, 1.0, fs_out_hz=100.0, dt_s=0.003, outputs=["seat_acc_m_s2"])
+    with pytest.raises(ValueError, match=r"^roads: expected at least one road$"):
+        V.simulate_many(vp, [], 10.0, 1.0)
+    with pytest.raises(ValueError, match=r"^road: expected a mapping with 'x_m', 'z_left_m', 'z_right_m' "
+                                         r"\(e.g. a road .npz\) or a tuple \(x_m, z_left_m, z_right_m\)$"):
+        V.VehicleSystem(vp).simulate({"x": x}, 10.0, 1.0)
+
+
+def test_a_road_exactly_long_enough_is_accepted():
+    """The road must span wheelbase + v T: a road of exactly that span is enough."""
+    need = 2.5 + 10.0 * 1.0
+    x = np.linspace(0.0, need, 11)
+    road = V._Road(x, np.zeros(11), np.zeros(11), 10.0, 1.0, 2.5)
+    assert road.x[-1] - road.x[0] == need
+    with pytest.raises(ValueError, match="road too short"):
+        V._Road(x[:-1], np.zeros(10), np.zeros(10), 10.0, 1.0, 2.5)
+
+
+def test_internal_step_respects_the_explicit_stability_rule(vp):
+    """Default dt: at most DT_MAX_S and OMEGA_DT_MAX / omega_explicit (a stiffer tyre needs a shorter step)."""
+    stiff = dataclasses.replace(vp, tyre_stiffness_n_m=10 * vp.tyre_stiffness_n_m)
+    system = V.VehicleSystem(stiff)
+    assert V.OMEGA_DT_MAX / system.omega_explicit < V.DT_MAX_S
+    x, zl, zr = _road()
+    r = system.simulate((x, zl, zr), 10.0, 0.5, 200.0, outputs=["seat_acc_m_s2"])
+    assert r.dt_s <= V.OMEGA_DT_MAX / system.omega_explicit
+    assert r.dt_s > 0.5 * V.OMEGA_DT_MAX / system.omega_explicit     # the longest step that fits, not shorter
+
+
+def test_floor_velocity_output_is_the_derivative_of_the_floor_displacement(vp):
+    f = np.array([0.7, 3.0, 11.0])
+    system = V.VehicleSystem(vp)
+    v = system.frequency_response(f, "floor_vel_m_s")
+    d = system.frequency_response(f, "floor_disp_m")
+    np.testing.assert_allclose(v, 2j * np.pi * f[:, None] * d, rtol=1e-9, atol=1e-14)
+
+
+def test_compiled_kernels_are_built_on_first_use(vp, monkeypatch):
+    """With no kernel compiled yet in the process, the numba engine builds both and matches numpy."""
+    pytest.importorskip("numba")
+    monkeypatch.setattr(V, "_KERNEL", None)
+    monkeypatch.setattr(V, "_FIR", None)
+    x, zl, zr = _road()
+    a = V.simulate(vp, x, zl, zr, 10.0, 1.0, fs_out_hz=100.0, outputs=["seat_acc_m_s2"], engine="numba")
+    assert V._KERNEL is not None and V._FIR is not None
+    b = V.simulate(vp, x, zl, zr, 10.0, 1.0, fs_out_hz=100.0, outputs=["seat_acc_m_s2"], engine="numpy")
+    np.testing.assert_allclose(a["seat_acc_m_s2"], b["seat_acc_m_s2"], rtol=1e-7, atol=1e-9)
