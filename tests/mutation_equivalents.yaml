@@ -1046,3 +1046,65 @@ equivalents:
   reason: 'the else branch is for a real mode, and the golden car (published constants of golden_car_matrices) has none: its
     four eigenvalues are two complex-conjugate pairs (-20.4 +- 64.4j, -2.59 +- 7.32j 1/s), so every mode run has imag > 0
     and weight 2.'
+
+- module: vehicle
+  function: LinearOccupant.__post_init__
+  mutant: seatvib.vehicle.xǁLinearOccupantǁ__post_init____mutmut_32
+  original: n = arrays["M"].shape[0] if arrays["M"].ndim == 2 else -1
+  mutated: n = arrays["M"].shape[1] if arrays["M"].ndim == 2 else -1
+  reason: for a square M both give n; for a 2-D M that is not square the check of M right after fails with the same message
+    either way (its shape is (n, n) for neither choice of n).
+
+- module: vehicle
+  function: temporal_road_psd
+  mutant: seatvib.vehicle.x_temporal_road_psd__mutmut_5
+  original: return np.asarray(spatial_psd_fn(np.asarray(f_hz, dtype=float) / v), dtype=float) / v
+  mutated: return np.asarray(spatial_psd_fn(np.asarray(f_hz, dtype=float) / v), dtype=None) / v
+  reason: the result is divided by the float speed v right away, so an integer or float array from spatial_psd_fn gives the
+    same float64 values.
+
+- module: vehicle
+  function: temporal_road_psd
+  mutant: seatvib.vehicle.x_temporal_road_psd__mutmut_11
+  original: return np.asarray(spatial_psd_fn(np.asarray(f_hz, dtype=float) / v), dtype=float) / v
+  mutated: return np.asarray(spatial_psd_fn(np.asarray(f_hz, dtype=None) / v), dtype=float) / v
+  reason: f_hz / v with the float speed v is float64 whatever the dtype of f_hz, so the spatial PSD sees the same wavenumbers.
+
+- module: vehicle
+  function: VehicleSystem.seat_psd
+  mutant: seatvib.vehicle.xǁVehicleSystemǁseat_psd__mutmut_18
+  original: rho = np.ones_like(f)
+  mutated: rho = np.ones_like(None)
+  reason: np.ones_like(None) is the 0-d array 1 (object dtype); 2 * rho * Re(...) then broadcasts that 1 over the frequencies
+    and numpy returns float64, the same values as np.ones_like(f).
+
+- module: vehicle
+  function: VehicleSystem.__init__
+  mutant: seatvib.vehicle.xǁVehicleSystemǁ__init____mutmut_322
+  original: C[o, o] += occupant.C
+  mutated: C[o, o] = occupant.C
+  reason: 'the occupant block C[o, o] (rows and columns nv..nd) is still zero here: the cushion and seat-suspension terms
+    added before involve only the seat pan and the floor point, which are vehicle DoFs, so ''='' and ''+='' give the same
+    matrix.'
+
+- module: vehicle
+  function: VehicleSystem._gravity
+  mutant: seatvib.vehicle.xǁVehicleSystemǁ_gravity__mutmut_3
+  original: r = np.ones(M.shape[0])
+  mutated: r = np.ones(M.shape[1])
+  reason: M is square (a mass matrix), so M.shape[1] = M.shape[0].
+
+- module: vehicle
+  function: _numba_kernel
+  mutant: seatvib.vehicle.x__numba_kernel__mutmut_9
+  original: _KERNEL = numba.njit(cache=True, nogil=True)(_etd2_loop)
+  mutated: _KERNEL = numba.njit(cache=True, nogil=False)(_etd2_loop)
+  reason: nogil only lets other threads run while the compiled loop runs; nothing in seatvib calls it from several threads,
+    and the results are the same.
+
+- module: vehicle
+  function: _Road.positions
+  mutant: seatvib.vehicle.xǁ_Roadǁpositions__mutmut_3
+  original: t = np.asarray(t, dtype=float)
+  mutated: t = np.asarray(t, dtype=None)
+  reason: t is only used in x0 + L + v t with the float speed v, which is float64 whatever the dtype of t.
