@@ -223,3 +223,194 @@ def test_ensemble_settings_messages(cfg, msg):
 def test_ensemble_settings_from_config():
     s = EnsembleSettings.from_config({"responses": ["apm"], "seed": 0, "n_walkers": "10"})
     assert s.responses == ("apm",) and s.seed == 0 and s.n_walkers == 10
+
+
+# ----------------------------------------------------------------- second pass
+from seatvib.fit import (GASettings, PhysicalConstraints, check_physical, fit_paper, identifiability,  # noqa: E402
+                         read_measured, residual_vector)
+from seatvib.io import DataError  # noqa: E402
+
+G = 9.80665
+
+
+def _csv(tmp_path, text, name="d.csv"):
+    p = tmp_path / name
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def test_too_few_values_message_counts_rows_responses_and_values(tmp_path):
+    p = _csv(tmp_path, "frequency_hz,stht\n1.0,1.1\n")
+    with pytest.raises(DataError) as e:
+        read_measured(p, use="discover")
+    assert str(e.value).startswith(f"{p}: 1 data row x 1 response (stht) = 1 measured value; the discover needs "
+                                   f"at least 8, i.e. at least 8 rows with these responses (")
+    p = _csv(tmp_path, "frequency_hz,stht,apm_kg\n1.0,1.1,60\n2.0,1.3,62\n")
+    with pytest.raises(DataError) as e:
+        read_measured(p, use="discover")
+    assert str(e.value).startswith(f"{p}: 2 data rows x 2 responses (stht, apm) = 4 measured values; the discover "
+                                   f"needs at least 8, i.e. at least 4 rows with these responses (")
+
+
+def test_measured_frequencies_must_be_positive_and_the_data_is_named_after_the_file(tmp_path):
+    p = _csv(tmp_path, "frequency_hz,stht\n0.0,1.0\n1.0,1.1\n")
+    with pytest.raises(DataError, match=r"column 'frequency_hz' must be positive$"):
+        read_measured(p)
+    p = _csv(tmp_path, "frequency_hz,stht\n0.5,1.0\n1.0,1.1\n", name="ok.csv")
+    assert read_measured(p).name == str(p)
+
+
+def test_from_frame_messages():
+    import pandas as pd
+
+    df = pd.DataFrame([[1.0, 1.0, 2.0]], columns=["frequency_hz", "stht", "stht"])
+    with pytest.raises(DataError, match=r"^mine: duplicate column\(s\) \['stht'\]$"):
+        MeasuredData.from_frame(df, "mine")
+    with pytest.raises(DataError, match=r"^data: missing column 'frequency_hz'$"):
+        MeasuredData.from_frame(pd.DataFrame({"stht": [1.0]}))
+
+
+def test_check_physical_rows_of_a_chain():
+    model = _chain()
+    pc = PhysicalConstraints(max_static_deflection_m=0.05, mass_ranges_kg={"m1": (10.0, 40.0)},
+                             min_damping_ratio_above_band=0.2, min_damping_ratio_in_band=0.05, band_max_hz=20.0)
+    df = check_physical(model, model.defaults, pc)
+    assert list(df.columns) == ["constraint", "item", "value", "limit", "unit", "ok"]
+    sd = df[df["constraint"] == "static_deflection"]
+    assert list(sd["item"]) == ["k1 (seat-m1)", "k2 (m1-m2)"]
+    z1 = 60.0 * G / 8e4                                             # the seat link carries both masses
+    np.testing.assert_allclose(sd["value"], [z1, 35.0 * G / 4e4], rtol=1e-12)
+    mm = df[df["constraint"].isin(["mass_min", "mass_max"])]
+    assert list(mm["constraint"]) == ["mass_min", "mass_max"] and list(mm["item"]) == ["m1", "m1"]
+    assert list(mm["value"]) == [25.0, 25.0] and list(mm["limit"]) == [10.0, 40.0] and list(mm["unit"]) == ["kg", "kg"]
+    inb = df[df["constraint"] == "damping_ratio_in_band"]
+    from seatvib.frf import modes
+
+    md = modes(model, model.defaults)
+    osc = md[(md["kind"] == "oscillatory") & (md["natural_frequency_hz"] <= 20.0)]
+    assert len(inb) == len(osc) >= 1 and set(inb["unit"]) == {"-"}
+    np.testing.assert_allclose(inb["value"], osc["damping_ratio"])
+    assert df["ok"].all() and not df.isna().any().any()
+
+
+def test_physical_constraints_from_config_reads_every_key():
+    pc = PhysicalConstraints.from_config({"band_max_hz": 30.0, "g_m_per_s2": 9.81, "max_static_deflection_m": None},
+                                         60.0)
+    assert pc.band_max_hz == 30.0 and pc.g == 9.81 and pc.max_static_deflection_m is None
+    with pytest.raises(ValueError, match=r"^fit.physical.band_max_hz: must be positive \(or null to switch it off\), "
+                                         r"got 0.0$"):
+        PhysicalConstraints.from_config({"band_max_hz": 0}, 60.0)
+
+
+def test_identifiability_of_a_one_mass_body_by_direct_differences():
+    """One mass (fixed by the total): directions ln k and ln c; cov = s^2 (J^T J)^-1 with J the central
+    differences of the normalised residuals, s^2 = |r|^2 / (n_res - 2)."""
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    th = model.defaults
+    df = identifiability(model, th, data, b, 60.0)
+    h = 1e-4
+    cols = []
+    for i in (1, 2):
+        d = np.zeros(3)
+        d[i] = h * th[i]
+        cols.append((residual_vector(model, th + d, data) - residual_vector(model, th - d, data)) / (2 * h))
+    J = np.column_stack(cols)
+    r0 = residual_vector(model, th, data)
+    cov = float(r0 @ r0) / (r0.size - 2) * np.linalg.inv(J.T @ J)
+    np.testing.assert_allclose(df["rel_sd_linearised"].to_numpy()[1:], np.sqrt(np.diag(cov)), rtol=1e-6)
+    assert df["rel_sd_linearised"].iloc[0] == 0.0                    # the mass is not free
+    np.testing.assert_allclose(df["sensitivity"].to_numpy()[1:], np.linalg.norm(J, axis=0), rtol=1e-6)
+    assert list(df["value"]) == list(th) and list(df["at_bound"]) == ["", "", ""]
+    assert df.attrs["n_residuals"] == 3 * F.size
+
+
+def test_body_summary_of_one_mass_is_its_closed_form():
+    model = _sdof()
+    th = np.array([[60.0, 5e4, 1.2e3], [60.0, 8e4, 6e2]])
+    s = body_summary(model, th)
+    k, c, m = th[:, 1], th[:, 2], 60.0
+    np.testing.assert_allclose(s["static_stiffness_n_per_m"], k, rtol=1e-12)   # sag m g / k
+    np.testing.assert_allclose(s["fu1_hz"], np.sqrt(k / m) / (2 * np.pi), rtol=1e-12)
+    np.testing.assert_allclose(s["f1_hz"], np.sqrt(k / m) / (2 * np.pi), rtol=1e-12)
+    np.testing.assert_allclose(s["zeta1"], c / (2 * np.sqrt(k * m)), rtol=1e-12)
+    np.testing.assert_allclose(s["meff1_kg"], m, rtol=1e-12)
+    np.testing.assert_allclose(s["max_static_deflection_m"], m * G / k, rtol=1e-12)
+
+
+def test_ga_settings_accept_one_generation():
+    assert GASettings.from_config({"pop_size": 2, "n_gen": 1, "seed": 0}).n_gen == 1
+
+
+def test_paper_fit_parameters_frame():
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    r = fit_paper(model, data, b, 60.0, GASettings(pop_size=8, n_gen=3, seed=1, polish=False))
+    df = r.parameters_frame()
+    assert list(df.columns) == ["parameter", "value"] and list(df["parameter"]) == model.param_names
+    np.testing.assert_array_equal(df["value"], r.theta)
+
+
+def test_bands_thin_the_draws_and_identifiable_columns(chain_ensemble):
+    model, data, b, e = chain_ensemble
+    step = max(1, len(e.draws) // 20)
+    bd = e.bands(F[:3], max_draws=20)
+    r = body_frf(model, e.draws[::step], F[:3])
+    np.testing.assert_allclose(bd["stht_q975"], np.quantile(r.stht, 0.975, axis=0), rtol=1e-12)
+    idf = e.identifiable()
+    assert list(idf.columns) == ["quantity", "kind", "q025", "q500", "q975", "posterior_width_ln", "prior_width_ln",
+                                 "ratio", "n_posterior", "n_prior", "pinned"]
+    assert (idf["pinned"] == (idf["ratio"] <= 0.5)).all()
+    c = 1.0 - float(np.median(idf["ratio"]))            # a threshold inside the spread of the ratios
+    pin = e.identifiable(contraction=c)
+    assert (pin["pinned"] == (pin["ratio"] <= 1.0 - c)).all() and not pin["pinned"].all()
+
+
+# ----------------------------------------------------------------- constrained converged fit
+@pytest.fixture(scope="module")
+def constrained_fit():
+    """The static-deflection limit 8 mm cuts the unconstrained optimum (sag m g / k = 11.8 mm at 5e4 N/m)."""
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pc = PhysicalConstraints(max_static_deflection_m=0.008, min_damping_ratio_above_band=None)
+    fit = fit_converged(model, data, b, 60.0, ConvergedSettings(seed=4, **TINY), pc)
+    return model, data, b, pc, fit
+
+
+def test_constrained_optima_are_feasible_and_no_worse_than_the_feasible_grid(constrained_fit):
+    model, data, b, pc, fit = constrained_fit
+    k_min = 60.0 * G / 0.008
+    assert check_physical(model, fit.theta, pc)["ok"].all()
+    for i in range(3):
+        assert check_physical(model, fit.theta_star[i], pc)["ok"].all()
+    k = np.geomspace(k_min, 2.5e5, 120)
+    c = np.geomspace(2e2, 8e3, 120)
+    K, C = np.meshgrid(k, c)
+    grid = np.column_stack([np.full(K.size, 60.0), K.ravel(), C.ravel()])
+    J = objectives(model, grid, data)
+    for i in range(3):
+        assert fit.J_star[i] <= J[:, i].min() * (1 + 1e-6), i
+    # the limit is active at the J1 optimum of the data (the unconstrained k is lower)
+    assert fit.theta_star[0][1] == pytest.approx(k_min, rel=1e-3)
+    s = fit.summary()["physical_constraints"]
+    assert s == {"max_static_deflection_m": 0.008, "band_max_hz": 20.0, "min_damping_ratio_above_band": None,
+                 "min_damping_ratio_in_band": None, "mass_ranges_kg": {}}
+    for key in ("J1", "J2", "J3", "eq15"):
+        th, val, feas = fit.endpoints[key]
+        np.testing.assert_array_equal(feas, np.array([check_physical(model, t, pc)["ok"].all() for t in th]))
+
+
+def test_constrained_ensemble_stays_feasible(constrained_fit):
+    model, data, b, pc, fit = constrained_fit
+    chain = _chain()
+    cdata = _data(chain, chain.defaults)
+    cb = Bounds.from_config(chain, BOUNDS_CFG)
+    # sags 7.4 mm (k1) and 8.58 mm (k2): the 8.6 mm limit runs right past the data's best fit
+    cpc = PhysicalConstraints(max_static_deflection_m=0.0086, min_damping_ratio_above_band=None)
+    assert check_physical(chain, chain.defaults, cpc)["ok"].all()
+    e = ensemble(chain, cdata, cb, 60.0, chain.defaults, EnsembleSettings(**ENS), cpc)
+    ok = np.array([check_physical(chain, t, cpc)["ok"].all() for t in e.draws[::10]])
+    assert ok.all()
