@@ -414,3 +414,36 @@ def test_constrained_ensemble_stays_feasible(constrained_fit):
     e = ensemble(chain, cdata, cb, 60.0, chain.defaults, EnsembleSettings(**ENS), cpc)
     ok = np.array([check_physical(chain, t, cpc)["ok"].all() for t in e.draws[::10]])
     assert ok.all()
+
+
+def test_residual_vector_is_normalised_by_the_rms_of_the_data():
+    model = _sdof()
+    data = _data(model, model.defaults)
+    th = model.defaults * np.array([1.0, 1.1, 0.9])
+    r = body_frf(model, th, F).magnitudes()
+    want = np.concatenate([(r[k][0] - data.values[k]) / np.sqrt(np.mean(data.values[k] ** 2))
+                           for k in ("stht", "dpmi", "apm")])
+    np.testing.assert_allclose(residual_vector(model, th, data), want, rtol=1e-12)
+
+
+def test_merit_objectives_are_the_papers_sums_of_squares():
+    from seatvib.fit import ParamMap, _Merit, _Residuals
+
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    mer = _Merit(ParamMap(model, b, 60.0), _Residuals(model, data, "abs"), "J1")
+    th = model.defaults * np.array([[1.0, 1.0, 1.2, 0.9, 1.1, 1.0], [1.0, 1.0, 0.8, 1.1, 1.0, 0.7]])
+    np.testing.assert_allclose(mer.objectives(th), objectives(model, th, data), rtol=1e-10)
+
+
+def test_pareto_front_is_reproducible():
+    from seatvib.fit import pareto_front
+
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    a = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=3, seed=7)
+    c = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=3, seed=7)
+    np.testing.assert_array_equal(a[0], c[0])
+    np.testing.assert_array_equal(a[1], c[1])
