@@ -1108,3 +1108,33 @@ equivalents:
   original: t = np.asarray(t, dtype=float)
   mutated: t = np.asarray(t, dtype=None)
   reason: t is only used in x0 + L + v t with the float speed v, which is float64 whatever the dtype of t.
+
+- module: fit
+  function: is_physical
+  mutant: seatvib.fit.x_is_physical__mutmut_16
+  original: ok &= np.all(np.abs(ext) <= constraints.max_static_deflection_m, axis=1)
+  mutated: ok = np.all(np.abs(ext) <= constraints.max_static_deflection_m, axis=1)
+  reason: ok is all True just before (np.ones, and this is the first check), so ok = check and ok &= check give the same array.
+
+- module: fit
+  function: Ensemble.identifiable
+  mutant: seatvib.fit.xǁEnsembleǁidentifiable__mutmut_24
+  original: prior = pd.concat([pd.DataFrame(self.prior_draws, columns=self.param_names), self.derived("prior")], axis=1)
+  mutated: prior = pd.concat([pd.DataFrame(self.prior_draws, columns=self.param_names), self.derived(None)], axis=1)
+  reason: Ensemble.derived takes the prior draws for any which other than 'posterior', so derived(None) is derived('prior').
+
+- module: fit
+  function: Ensemble.identifiable
+  mutant: seatvib.fit.xǁEnsembleǁidentifiable__mutmut_30
+  original: a = post[col].to_numpy(float)
+  mutated: a = post[col].to_numpy(None)
+  reason: the columns are float64 (parameter draws and body_summary values), so to_numpy(None) returns the same float64 array
+    as to_numpy(float).
+
+- module: fit
+  function: _Residuals.__call__
+  mutant: seatvib.fit.xǁ_Residualsǁ__call____mutmut_15
+  original: outputs=(self.model.stht_output,) if "stht" in use else ())
+  mutated: )
+  reason: 'body_frf_jacobian''s default outputs is (model.stht_output,): the same as the argument when STHT is used; without
+    STHT only the extra, unused derivative of the STHT mass is computed, and nothing returned changes.'
