@@ -1138,3 +1138,18 @@ equivalents:
   mutated: )
   reason: 'body_frf_jacobian''s default outputs is (model.stht_output,): the same as the argument when STHT is used; without
     STHT only the extra, unused derivative of the STHT mass is computed, and nothing returned changes.'
+
+- module: fit
+  function: pareto_front
+  mutant: seatvib.fit.x_pareto_front__mutmut_59
+  original: ("n_gen", n_gen), seed=seed, verbose=False)
+  mutated: ("n_gen", n_gen), seed=seed, )
+  reason: pymoo's Algorithm takes verbose=False by default (pymoo 0.6), the value passed; it only controls printing.
+
+- module: fit
+  function: ensemble
+  mutant: seatvib.fit.x_ensemble__mutmut_159
+  original: sampler.run_mcmc(p0, st.n_burn + st.n_steps, progress=False)
+  mutated: sampler.run_mcmc(p0, st.n_burn + st.n_steps, progress=True)
+  reason: progress only switches emcee's tqdm progress bar on stderr; the chain, its random state and everything returned
+    are the same.

@@ -447,3 +447,14 @@ def test_pareto_front_is_reproducible():
     c = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=3, seed=7)
     np.testing.assert_array_equal(a[0], c[0])
     np.testing.assert_array_equal(a[1], c[1])
+
+
+def test_pareto_front_starts_from_the_given_parameter_sets(sdof_fit):
+    """Known optima placed in the initial population: the front reaches each single-objective optimum
+    (NSGA-II keeps a non-dominated point, and nothing dominates a J_i optimum in J_i)."""
+    from seatvib.fit import pareto_front
+
+    model, data, b, fit = sdof_fit
+    _, J = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=2, seed=3, initial=fit.theta_star)
+    for i in range(3):
+        assert J[:, i].min() <= fit.J_star[i] * (1 + 1e-6), i
