@@ -1153,3 +1153,26 @@ equivalents:
   mutated: sampler.run_mcmc(p0, st.n_burn + st.n_steps, progress=True)
   reason: progress only switches emcee's tqdm progress bar on stderr; the chain, its random state and everything returned
     are the same.
+
+- module: fit
+  function: Bounds.from_config
+  mutant: seatvib.fit.xǁBoundsǁfrom_config__mutmut_17
+  original: over = cfg.get("overrides", {}) or {}
+  mutated: over = cfg.get("overrides", None) or {}
+  reason: a missing 'overrides' gives None instead of {}, and 'or {}' turns both into {}.
+
+- module: fit
+  function: ParamMap.to_u
+  mutant: seatvib.fit.xǁParamMapǁto_u__mutmut_4
+  original: theta = np.atleast_2d(np.asarray(theta, dtype=float))
+  mutated: theta = np.atleast_2d(np.asarray(theta, dtype=None))
+  reason: theta is only used in float arithmetic (differences with float bounds, np.log), so integer input gives the same
+    float64 result.
+
+- module: fit
+  function: _Residuals.terms
+  mutant: seatvib.fit.xǁ_Residualsǁterms__mutmut_116
+  original: Ho = np.empty((S, 3, U, U))
+  mutated: Ho = np.empty((S, 4, U, U))
+  reason: data_terms fills only the three response slots Ho[:, 0..2] and only those are returned; a fourth, unused slot changes
+    nothing.

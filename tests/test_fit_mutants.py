@@ -35,7 +35,7 @@ def _data(model, theta, keys=("stht", "dpmi", "apm")):
     return MeasuredData(F, {k: r[k][0] * ripple for k in keys}, {}, "synthetic")
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture   # per test: mutmut runs only the tests that call the mutated code themselves
 def sdof_fit():
     model = _sdof()
     data = _data(model, model.defaults)
@@ -121,7 +121,7 @@ def _chain():
                                        "c": {"name": "c2", "value": 6e2}}]})
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture   # per test: mutmut runs only the tests that call the mutated code themselves
 def chain_ensemble():
     model = _chain()
     data = _data(model, model.defaults)
@@ -369,7 +369,7 @@ def test_bands_thin_the_draws_and_identifiable_columns(chain_ensemble):
 
 
 # ----------------------------------------------------------------- constrained converged fit
-@pytest.fixture(scope="module")
+@pytest.fixture   # per test: mutmut runs only the tests that call the mutated code themselves
 def constrained_fit():
     """The static-deflection limit 8 mm cuts the unconstrained optimum (sag m g / k = 11.8 mm at 5e4 N/m)."""
     model = _sdof()
@@ -458,3 +458,89 @@ def test_pareto_front_starts_from_the_given_parameter_sets(sdof_fit):
     _, J = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=2, seed=3, initial=fit.theta_star)
     for i in range(3):
         assert J[:, i].min() <= fit.J_star[i] * (1 + 1e-6), i
+
+
+
+def test_bounds_message_names_the_bad_parameters():
+    with pytest.raises(ValueError, match=r"^fit bounds: need 0 < lower < upper for \['k1', 'k2'\]$"):
+        Bounds.from_config(_chain(), {**BOUNDS_CFG, "stiffness_n_per_m": [0.0, 1e5]})
+    b = Bounds.from_config(_chain(), {**BOUNDS_CFG, "overrides": {"c2": [1.0, 2.0]}})
+    assert b.lower[5] == 1.0 and b.upper[5] == 2.0 and list(b.log) == [False, False, True, True, True, True]
+
+
+def _merit_setup(kind, scale):
+    from seatvib.fit import ParamMap, _Merit, _Residuals
+
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pm = ParamMap(model, b, 60.0)
+    J_star = np.array([0.5, 0.7, 0.9]) * objectives(model, model.defaults, data)[0]
+    mer = _Merit(pm, _Residuals(model, data, scale), kind, J_star=J_star if kind == "eq15" else None)
+    u = pm.to_u(model.defaults[None] * np.array([1.0, 1.0, 1.3, 0.8, 1.2, 0.9]))
+    return model, data, pm, mer, u, J_star
+
+
+@pytest.mark.parametrize("kind, scale", [("eq15", "abs"), ("loglik", "log"), ("J2", "abs")])
+def test_merit_value_is_its_definition_and_the_gradient_its_derivative(kind, scale):
+    model, data, pm, mer, u, J_star = _merit_setup(kind, scale)
+    f, g, _ = mer(u)
+    theta, _ = pm(u)
+    if kind == "eq15":
+        want = np.log(global_criterion(objectives(model, theta, data), J_star))
+    elif kind == "J2":
+        want = np.log(objectives(model, theta, data)[:, 1])
+    else:
+        r = body_frf(model, theta, F).magnitudes()
+        want = sum(0.5 * F.size * np.log(np.sum(np.log(r[k] / data.values[k]) ** 2, axis=1)) for k in data.values)
+    np.testing.assert_allclose(f, want, rtol=1e-9)
+    h = 1e-6
+    for q in range(u.shape[1]):
+        up, dn = u.copy(), u.copy()
+        up[0, q] += h
+        dn[0, q] -= h
+        fd = (mer(up)[0] - mer(dn)[0]) / (2 * h)
+        assert g[0, q] == pytest.approx(fd[0], rel=1e-5, abs=1e-7), q
+
+
+def test_numpy_terms_are_the_sums_of_squared_residuals():
+    from seatvib.fit import ParamMap, _Residuals
+
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pm = ParamMap(model, b, 60.0)
+    res = _Residuals(model, data, "abs")
+    u = pm.to_u(model.defaults[None] * np.array([[1.0, 1.0, 1.3, 0.8, 1.2, 0.9]]))
+    theta, Jt, _, _ = pm.full(u)
+    t = res.terms(theta, Jt, method="numpy")
+    r = res(theta)
+    for i, k in enumerate(("stht", "dpmi", "apm")):
+        np.testing.assert_array_equal(t[i][0], np.sum(r[k][0] ** 2, axis=1))
+        assert t[i][1].shape == (1, pm.U) and t[i][2].shape == (1, pm.U, pm.U) and t[i][3] == F.size
+
+
+def test_violations_without_rules_and_their_full_jacobian():
+    model = _chain()
+    off = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=None)
+    th = np.tile(model.defaults, (2, 1))
+    c, dc = off.violations(model, th, jac=True)
+    assert c.shape == (2, 0) and dc.shape == (2, 0, 6) and c.dtype == np.float64
+    assert off.violations(model, th).shape == (2, 0)
+    # a mode rule that is not violated: all_jac still gives its derivative (central differences). Only the
+    # roots with -1 < c < 0 are compared: for c < -1 (zeta > 2 zeta_min) the code returns a zero
+    # derivative (it takes c <= -1 for "no rule"; see the report)
+    pc = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=None,
+                             min_damping_ratio_in_band=0.2)
+    th0 = model.defaults[None]
+    c0, d0 = pc.violations(model, th0, jac=True, all_jac=True)
+    near = (c0[0] < 0) & (c0[0] > -1)
+    assert np.all(c0 < 0) and near.any()
+    for p in range(6):
+        up, dn = th0.copy(), th0.copy()
+        h = 1e-6 * th0[0, p]
+        up[0, p] += h
+        dn[0, p] -= h
+        fd = (pc.violations(model, up) - pc.violations(model, dn)) / (2 * h)
+        np.testing.assert_allclose(d0[0, near, p], fd[0, near], rtol=1e-4, atol=1e-9)
+    assert np.any(d0[0, near] != 0)
