@@ -25,6 +25,12 @@ and its changed lines, not by mutmut's number (which shifts when the function is
 match no survivor any more are reported as stale. Exit status 1 if a module is below ``--target``
 (default 0.85) or has stale entries, 2 on a usage or mutmut error.
 
+Two traps when writing tests that kill mutants: mutmut runs a mutant only against the tests that called
+the mutated function themselves in its coverage run, so a check inside a test that reuses a module- or
+session-scoped fixture (computed during another test) does not count for that function; and values memoised
+with ``functools.lru_cache`` in mutmut's parent process (comfort's IIR designs and FFT weights) are
+inherited by every mutant's forked test run, so such functions are tested from a cleared cache.
+
 Takes roughly 1-5 min (spectra, audit, frf) to about an hour (roads, comfort, vehicle) of one core.
 Not run in CI.
 """
