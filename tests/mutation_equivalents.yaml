@@ -1176,3 +1176,11 @@ equivalents:
   mutated: Ho = np.empty((S, 4, U, U))
   reason: data_terms fills only the three response slots Ho[:, 0..2] and only those are returned; a fourth, unused slot changes
     nothing.
+
+- module: fit
+  function: project_masses
+  mutant: seatvib.fit.x_project_masses__mutmut_5
+  original: m = np.array(np.atleast_2d(m), dtype=float)
+  mutated: m = np.array(np.atleast_2d(m), )
+  reason: the copy is clipped right away with the float bounds lo, hi, and np.clip of an integer array with float bounds returns
+    float64, so every later step sees the same float array.

@@ -351,6 +351,7 @@ def test_paper_fit_parameters_frame():
     df = r.parameters_frame()
     assert list(df.columns) == ["parameter", "value"] and list(df["parameter"]) == model.param_names
     np.testing.assert_array_equal(df["value"], r.theta)
+    assert r.total_mass_kg == 60.0 and r.theta[0] == pytest.approx(60.0, rel=1e-12)
 
 
 def test_bands_thin_the_draws_and_identifiable_columns(chain_ensemble):
