@@ -1184,3 +1184,28 @@ equivalents:
   mutated: m = np.array(np.atleast_2d(m), )
   reason: the copy is clipped right away with the float bounds lo, hi, and np.clip of an integer array with float bounds returns
     float64, so every later step sees the same float array.
+
+- module: fit
+  function: _Merit._in_s
+  mutant: seatvib.fit.xǁ_Meritǁ_in_s__mutmut_21
+  original: if self.kind in ("J1", "J2", "J3") else None, method=self.method)
+  mutated: if self.kind in ("J1", "j2", "J3") else None, method=self.method)
+  reason: with the kind misspelt in the test, a J2 merit asks the residuals for every response instead of DPMI alone; it then
+    reads only parts[1], which is the same DPMI term, so value, gradient and Hessian are unchanged (only two unused terms
+    are computed).
+
+- module: fit
+  function: _Residuals.__call__
+  mutant: seatvib.fit.xǁ_Residualsǁ__call____mutmut_17
+  original: outputs=(self.model.stht_output,) if "stht" in use else ())
+  mutated: outputs=(self.model.stht_output,) if ("stht" in use) or True else ())
+  reason: the STHT derivative is then also computed when STHT is not used; it is read only for the 'stht' key, so nothing
+    returned changes.
+
+- module: fit
+  function: Bounds.encode
+  mutant: seatvib.fit.xǁBoundsǁencode__mutmut_3
+  original: theta = np.asarray(theta, dtype=float)
+  mutated: theta = np.asarray(theta, dtype=None)
+  reason: np.where(self.log, np.log10(theta), theta) with the float log10 branch returns float64 for integer input too, with
+    the same values.

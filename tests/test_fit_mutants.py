@@ -226,7 +226,7 @@ def test_ensemble_settings_from_config():
 
 
 # ----------------------------------------------------------------- second pass
-from seatvib.fit import (GASettings, PhysicalConstraints, check_physical, fit_paper, identifiability,  # noqa: E402
+from seatvib.fit import (GASettings, PhysicalConstraints, check_physical, fit_paper, identifiability, is_physical,  # noqa: E402,E501
                          read_measured, residual_vector)
 from seatvib.io import DataError  # noqa: E402
 
@@ -545,3 +545,118 @@ def test_violations_without_rules_and_their_full_jacobian():
         fd = (pc.violations(model, up) - pc.violations(model, dn)) / (2 * h)
         np.testing.assert_allclose(d0[0, near, p], fd[0, near], rtol=1e-4, atol=1e-9)
     assert np.any(d0[0, near] != 0)
+
+
+# ----------------------------------------------------------------- third pass (after a fresh sample)
+def test_read_measured_near_miss_fit_minimum_and_exact_count(tmp_path):
+    p = _csv(tmp_path, "frequency_hz,STHT\n1,1\n2,1\n")
+    with pytest.raises(DataError) as e:
+        read_measured(p)
+    assert str(e.value) == (f"{p}: column 'STHT' is not a known column; did you mean 'stht'? (known: frequency_hz, "
+                            f"stht, dpmi_n_s_per_m, apm_kg, the short names dpmi, apm, and <column>_sd)")
+    p = _csv(tmp_path, "frequency_hz,stht\n1,1\n2,1\n")
+    with pytest.raises(DataError, match=r"the fit needs at least 20, i.e. at least 20 rows with these responses \(the "
+                                        r"fit of a 20-parameter model has 19 free parameters \(the total mass is fixed\)"):
+        read_measured(p, use="fit", n_params=20)
+    rows = "".join(f"{f},1.0\n" for f in range(1, 9))
+    assert read_measured(_csv(tmp_path, "frequency_hz,stht\n" + rows), use="discover").freq_hz.size == 8  # 8 = 8
+
+
+def test_ensemble_csv_checks(tmp_path):
+    model = _chain()
+    p = _csv(tmp_path, "m1,m2,k1,k2,c1\n1,2,3,4,5\n")
+    with pytest.raises(DataError, match=r"ensemble CSV lacks parameter columns \['c2'\]$"):
+        read_ensemble_csv(model, p)
+    p = _csv(tmp_path, "m1,m2,k1,k2,c1,c2\n1,2,3,4,5,-6\n")
+    with pytest.raises(DataError, match=r": every parameter value must be positive and finite$"):
+        read_ensemble_csv(model, p)
+
+
+def test_converged_fit_needs_a_response():
+    model = _sdof()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    with pytest.raises(ValueError, match=r"^empty: no response to fit$"):
+        fit_converged(model, MeasuredData(F, {}, {}, "empty"), b, 60.0, ConvergedSettings(seed=1, **TINY))
+
+
+def test_is_physical_checks_bounds_rules_and_ranges():
+    model = _chain()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pc = PhysicalConstraints(max_static_deflection_m=0.05, min_damping_ratio_above_band=None,
+                             min_damping_ratio_in_band=0.2, mass_ranges_kg={"m1": (10.0, 40.0)})
+    ok = model.defaults
+    at_upper = ok.copy()
+    at_upper[4] = b.upper[4]                                   # c1 on its upper bound: still inside
+    out_of_bounds = ok.copy()
+    out_of_bounds[5] = 5.0                                     # c2 below its 10 N s/m bound
+    weak = ok.copy()
+    weak[4:] = [150.0, 60.0]                                   # lightly damped modes in the band
+    heavy_m1 = ok.copy()
+    heavy_m1[:2] = [45.0, 15.0]                                # m1 outside its 10-40 kg range
+    got = np.array([bool(x) for x in
+                    np.vstack([is_physical(model, t, pc, b) for t in (ok, at_upper, out_of_bounds, weak, heavy_m1)])])
+    want = [check_physical(model, t, pc)["ok"].all() and bool(np.all((t >= b.lower) & (t <= b.upper)))
+            for t in (ok, at_upper, out_of_bounds, weak, heavy_m1)]
+    assert list(got) == want == [True, True, False, False, False]
+    np.testing.assert_array_equal(is_physical(model, np.vstack([ok, weak]), pc), [True, False])
+
+
+def test_parameter_map_and_mass_ranges_reject_what_cannot_be_met():
+    from seatvib.fit import ParamMap
+
+    model = _chain()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    with pytest.raises(ValueError, match=r"^total mass 500.0 kg cannot be reached within mass bounds \[2, 400\] kg$"):
+        ParamMap(model, b, 500.0)
+    with pytest.raises(ValueError, match=r"^total mass 1.0 kg cannot be reached"):
+        ParamMap(model, b, 1.0)
+    pc = PhysicalConstraints(mass_ranges_kg={"m1": (10.0, 40.0)})
+    nb = pc.apply_to_bounds(model, b)
+    assert (nb.lower[0], nb.upper[0]) == (10.0, 40.0) and (nb.lower[1], nb.upper[1]) == (1.0, 200.0)
+    with pytest.raises(ValueError, match=r"^fit.physical.mass_fraction_ranges.k1: k1 is not a mass of model 'chain'$"):
+        PhysicalConstraints(mass_ranges_kg={"k1": (1.0, 2.0)}).apply_to_bounds(model, b)
+
+
+def test_physical_constraints_defaults_and_mass_fraction_ranges():
+    pc = PhysicalConstraints.from_config({"mass_fraction_ranges": {"m1": {"range": [0.2, 0.4]}}}, 60.0)
+    assert pc.max_static_deflection_m == 0.05 and pc.band_max_hz == 20.0
+    assert pc.min_damping_ratio_above_band == 0.2 and pc.min_damping_ratio_in_band is None
+    assert pc.mass_ranges_kg == {"m1": (0.2 * 60.0, 0.4 * 60.0)}
+    with pytest.raises(ValueError, match=r"^fit.physical.mass_fraction_ranges.m1: expected \[lo, hi\] with "
+                                         r"0 < lo < hi < 1, got \[0.3, 0.3\]$"):
+        PhysicalConstraints.from_config({"mass_fraction_ranges": {"m1": [0.3, 0.3]}}, 60.0)
+
+
+def test_paper_fit_history_front_order_and_condition_number():
+    from seatvib.fit import ParamMap, _Residuals, pareto_front
+
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    r = fit_paper(model, data, b, 60.0, GASettings(pop_size=8, n_gen=3, seed=1, polish=False))
+    assert set(r.history) == {"J1*", "J2*", "J3*", "J"} and all(len(v) == 3 for v in r.history.values())
+    _, J = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=2, seed=3)
+    assert np.all(np.diff(J[:, 0]) >= 0)                      # sorted by J1
+    df = identifiability(model, model.defaults, data, b, 60.0)
+    h = 1e-4
+    cols = []
+    for i in (1, 2):
+        d = np.zeros(3)
+        d[i] = h * model.defaults[i]
+        cols.append((residual_vector(model, model.defaults + d, data)
+                     - residual_vector(model, model.defaults - d, data)) / (2 * h))
+    sv = np.linalg.svd(np.column_stack(cols), compute_uv=False)
+    assert df.attrs["jacobian_condition_number"] == pytest.approx(sv[0] / sv[-1], rel=1e-6)
+    res = _Residuals(model, data)                              # default scale: model - data
+    rb = body_frf(model, model.defaults, F).magnitudes()
+    np.testing.assert_allclose(res(model.defaults[None])["stht"][0][0], rb["stht"][0] - data.values["stht"], rtol=1e-9,
+                               atol=1e-15)
+    assert ParamMap(model, b, 60.0).U == 2
+
+
+def test_body_summary_seat_sums_per_row():
+    model = _chain()
+    th = np.vstack([model.defaults, model.defaults * np.array([1, 1, 2.0, 1, 3.0, 1])])
+    s = body_summary(model, th)
+    np.testing.assert_allclose(s["seat_stiffness_n_per_m"], [8e4, 16e4])
+    np.testing.assert_allclose(s["seat_damping_n_s_per_m"], [1.5e3, 4.5e3])
