@@ -261,176 +261,6 @@ equivalents:
     is never empty (n >= 1 diagonal entries).
 
 - module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_32
-  original: 'if sel_w.size < n:'
-  mutated: 'if sel_w.size <= n:'
-  reason: with sel_w.size == n (the smallest size possible, see the padding branch's entries) the branch pads by
-    0 elements, which changes nothing; below n it is unreachable.
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_33
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = None
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_34
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(None, (0, n - sel_w.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_35
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, None, constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_36
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=None)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_37
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad((0, n - sel_w.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_38
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_39
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, (0, n - sel_w.size), )
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_40
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, (1, n - sel_w.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_41
-  original: sel_w = np.pad(sel_w, (0, n - sel_w.size), constant_values=np.nan)
-  mutated: sel_w = np.pad(sel_w, (0, n + sel_w.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_42
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = None
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_43
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(None, (0, n - sel_z.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_44
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, None, constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_45
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=None)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_46
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad((0, n - sel_z.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_47
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_48
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, (0, n - sel_z.size), )
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_49
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, (1, n - sel_z.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
-  function: natural_frequencies
-  mutant: seatvib.frf.x_natural_frequencies__mutmut_50
-  original: sel_z = np.pad(sel_z, (0, n - sel_z.size), constant_values=np.nan)
-  mutated: sel_z = np.pad(sel_z, (0, n + sel_z.size), constant_values=np.nan)
-  reason: 'the padding branch is unreachable: of the 2n eigenvalues of the real first-order system, a complex pair
-    contributes one root with imag > 0 and a real root (imag exactly 0 from numpy''s real eigensolver) is kept,
-    so p pairs and r real roots (2p + r = 2n) leave p + r >= n kept roots and sel_w.size < n never holds.'
-
-- module: frf
   function: state_space
   mutant: seatvib.frf.x_state_space__mutmut_11
   original: M, C, K, b_k, b_c = (a[0] for a in model.matrices(np.asarray(theta).reshape(1, -1)))
@@ -445,3 +275,937 @@ equivalents:
   mutated: M, C, K, b_k, b_c = (a[0] for a in model.matrices(np.asarray(theta).reshape(-1)))
   reason: LumpedModel.matrices makes a 1-D vector 2-D itself (np.atleast_2d in split), so reshape(-1) and reshape(1,
     -1) give the same matrices.
+
+- module: frf
+  function: _solve_batch_last
+  mutant: seatvib.frf.x__solve_batch_last__mutmut_4
+  original: n = A.shape[0]
+  mutated: n = A.shape[1]
+  reason: A is square in its first two axes, (n, n, ...), so A.shape[1] = A.shape[0] = n.
+
+- module: frf
+  function: _solve_batch_last
+  mutant: seatvib.frf.x__solve_batch_last__mutmut_42
+  original: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k < n - 1 else B[k]
+  mutated: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if (k < n - 1) or True else B[k]
+  reason: 'at k = n - 1 (the only k where the condition changes) the taken branch is B[k] - np.sum over an empty slice k +
+    1: n, which is B[k] - 0 = B[k], the value of the other branch.'
+
+- module: frf
+  function: _solve_batch_last
+  mutant: seatvib.frf.x__solve_batch_last__mutmut_54
+  original: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k < n - 1 else B[k]
+  mutated: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k <= n - 1 else B[k]
+  reason: 'at k = n - 1 (the only k where the condition changes) the taken branch is B[k] - np.sum over an empty slice k +
+    1: n, which is B[k] - 0 = B[k], the value of the other branch.'
+
+- module: frf
+  function: _solve_batch_last
+  mutant: seatvib.frf.x__solve_batch_last__mutmut_55
+  original: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k < n - 1 else B[k]
+  mutated: s = B[k] - np.sum(A[k, k + 1:, None] * X[k + 1:], axis=0) if k < n + 1 else B[k]
+  reason: 'at k = n - 1 (the only k where the condition changes) the taken branch is B[k] - np.sum over an empty slice k +
+    1: n, which is B[k] - 0 = B[k], the value of the other branch.'
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_105
+  original: Tf = np.concatenate([np.ones((1,) + T.shape[1:], dtype=complex), T])
+  mutated: Tf = np.concatenate([np.ones((1,) + T.shape[1:], dtype=None), T])
+  reason: np.concatenate promotes the float64 ones to complex128 with T (complex), giving exactly 1 + 0j, the same array.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_107
+  original: Tf = np.concatenate([np.ones((1,) + T.shape[1:], dtype=complex), T])
+  mutated: Tf = np.concatenate([np.ones((1,) + T.shape[1:], ), T])
+  reason: np.concatenate promotes the float64 ones to complex128 with T (complex), giving exactly 1 + 0j, the same array.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_114
+  original: Wf = np.concatenate([np.zeros((1,) + W.shape[1:], dtype=complex), W])
+  mutated: Wf = np.concatenate([np.zeros((1,) + W.shape[1:], dtype=None), W])
+  reason: np.concatenate promotes the float64 zeros to complex128 with W (complex), giving exactly 0 + 0j, the same array.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_116
+  original: Wf = np.concatenate([np.zeros((1,) + W.shape[1:], dtype=complex), W])
+  mutated: Wf = np.concatenate([np.zeros((1,) + W.shape[1:], ), W])
+  reason: np.concatenate promotes the float64 zeros to complex128 with W (complex), giving exactly 0 + 0j, the same array.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_140
+  original: 'dT = np.concatenate([w2 * T[:, None] * W, -ext[:, None] * adj, -jw * ext[:, None] * adj], axis=0)  # (P, q, N,
+    F)'
+  mutated: 'dT = np.concatenate([w2 * T[:, None] * W, -ext[:, None] * adj, -jw * ext[:, None] * adj], )  # (P, q, N, F)'
+  reason: axis=0 is np.concatenate's default.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_156
+  original: 'dF = np.concatenate([-w2 * T**2, e2, jw * e2], axis=0)          # (P, N, F)'
+  mutated: 'dF = np.concatenate([-w2 * T**2, e2, jw * e2], )          # (P, N, F)'
+  reason: axis=0 is np.concatenate's default.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_39
+  original: 'm = np.einsum("xii->ix", M)                                    # (n, N)'
+  mutated: 'm = np.einsum("XII->IX", M)                                    # (n, N)'
+  reason: np.einsum accepts upper-case letters as subscripts; 'XII->IX' names the same contraction as 'xii->ix'.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_44
+  original: A = (np.ascontiguousarray(np.transpose(K, (1, 2, 0)))[..., None]
+  mutated: A = (np.ascontiguousarray(np.transpose(K, None))[..., None]
+  reason: np.transpose(K) reverses the axes to (2, 1, 0), i.e. K[x, j, i] at [i, j, x] instead of K[x, i, j]; K is symmetric
+    (K[x, i, j] = K[x, j, i], LumpedModel.matrices), so the arrays are equal.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_46
+  original: A = (np.ascontiguousarray(np.transpose(K, (1, 2, 0)))[..., None]
+  mutated: A = (np.ascontiguousarray(np.transpose(K, ))[..., None]
+  reason: np.transpose(K) reverses the axes to (2, 1, 0), i.e. K[x, j, i] at [i, j, x] instead of K[x, i, j]; K is symmetric
+    (K[x, i, j] = K[x, j, i], LumpedModel.matrices), so the arrays are equal.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_53
+  original: + jw * np.ascontiguousarray(np.transpose(C, (1, 2, 0)))[..., None])
+  mutated: + jw * np.ascontiguousarray(np.transpose(C, None))[..., None])
+  reason: np.transpose(C) reverses the axes to (2, 1, 0), i.e. C[x, j, i] at [i, j, x] instead of C[x, i, j]; C is symmetric
+    (LumpedModel.matrices), so the arrays are equal.
+
+- module: frf
+  function: body_frf_jacobian
+  mutant: seatvib.frf.x_body_frf_jacobian__mutmut_55
+  original: + jw * np.ascontiguousarray(np.transpose(C, (1, 2, 0)))[..., None])
+  mutated: + jw * np.ascontiguousarray(np.transpose(C, ))[..., None])
+  reason: np.transpose(C) reverses the axes to (2, 1, 0), i.e. C[x, j, i] at [i, j, x] instead of C[x, i, j]; C is symmetric
+    (LumpedModel.matrices), so the arrays are equal.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_26
+  original: order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, axis=1)
+  mutated: order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, )
+  reason: lam is 2-D (N, 2n) and np.argsort's default axis is -1, i.e. axis 1.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_46
+  original: return Eigen(np.take_along_axis(lam, order, axis=1), None, M, C, K)
+  mutated: return Eigen(np.take_along_axis(lam, order, ), None, M, C, K)
+  reason: np.take_along_axis's default axis is -1 (numpy >= 2.3), which for the 2-D lam (N, 2n) is axis 1.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_54
+  original: 'order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, axis=1)  # ties: negative imag first'
+  mutated: 'order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, )  # ties: negative imag first'
+  reason: lam is 2-D (N, 2n) and np.argsort's default axis is -1, i.e. axis 1.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_66
+  original: lam = np.take_along_axis(lam, order, axis=1)
+  mutated: lam = np.take_along_axis(lam, order, )
+  reason: np.take_along_axis's default axis is -1 (numpy >= 2.3), which for the 2-D lam (N, 2n) is axis 1.
+
+- module: frf
+  function: eigen
+  mutant: seatvib.frf.x_eigen__mutmut_74
+  original: vec = np.take_along_axis(vec, order[:, None, :], axis=2)
+  mutated: vec = np.take_along_axis(vec, order[:, None, :], )
+  reason: np.take_along_axis's default axis is -1 (numpy >= 2.3), which for the 3-D vec (N, 2n, 2n) is axis 2.
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_3
+  original: theta = np.asarray(theta, dtype=float)
+  mutated: theta = np.asarray(theta, dtype=None)
+  reason: modes uses theta only for theta.ndim and eigen(model, theta); LumpedModel.matrices builds float64 M, C, K from any
+    real numeric theta (ints included), so the result is the same.
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_5
+  original: theta = np.asarray(theta, dtype=float)
+  mutated: theta = np.asarray(theta, )
+  reason: modes uses theta only for theta.ndim and eigen(model, theta); LumpedModel.matrices builds float64 M, C, K from any
+    real numeric theta (ints included), so the result is the same.
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_99
+  original: df = pd.DataFrame(rows).sort_values("natural_frequency_hz", kind="stable").reset_index(drop=True)
+  mutated: df = pd.DataFrame(rows).sort_values("natural_frequency_hz", kind="STABLE").reset_index(drop=True)
+  reason: 'numpy reads a sort kind by its first letter, case-insensitively: ''STABLE'' is ''stable''.'
+
+- module: frf
+  function: Eigen.d_lambda
+  mutant: seatvib.frf.xǁEigenǁd_lambda__mutmut_14
+  original: den = np.einsum("xri,xrij,xrj->xr", phi, 2 * lam[..., None, None] * self.M[:, None] + self.C[:, None], phi)
+  mutated: den = np.einsum("XRI,XRIJ,XRJ->XR", phi, 2 * lam[..., None, None] * self.M[:, None] + self.C[:, None], phi)
+  reason: np.einsum accepts upper-case letters as subscripts; the same contraction with other labels.
+
+- module: frf
+  function: Eigen.d_lambda
+  mutant: seatvib.frf.xǁEigenǁd_lambda__mutmut_28
+  original: Dphi2 = np.einsum("ln,xrn->xrl", D, phi) ** 2
+  mutated: Dphi2 = np.einsum("LN,XRN->XRL", D, phi) ** 2
+  reason: np.einsum accepts upper-case letters as subscripts; the same contraction with other labels.
+
+- module: comfort
+  function: _fitted_section
+  mutant: seatvib.comfort.x__fitted_section__mutmut_72
+  original: p_all = np.concatenate([p_d, np.zeros(extra)]) if extra > 0 else p_d
+  mutated: p_all = np.concatenate([p_d, np.zeros(extra)]) if extra > 1 else p_d
+  reason: 'extra = _LS_TAPS - 1 - p_d.size = 6 - 4 = 2 for every weighting: the fitted part is always the low-pass times the
+    a-v transition, two biquads (4 poles), so extra > 0 and extra > 1 agree.'
+
+- module: comfort
+  function: _metrics_core
+  mutant: seatvib.comfort.x__metrics_core__mutmut_108
+  original: r_mtvv = np.where(rms > 0, mt / rms, np.nan)
+  mutated: r_mtvv = np.where(rms >= 0, mt / rms, np.nan)
+  reason: where rms = 0 every squared sample is 0, so mt (the root of a running mean of those squares, clipped at 0) is 0
+    too and mt / rms is 0/0 = NaN, the value of the other branch.
+
+- module: comfort
+  function: _empty_row
+  mutant: seatvib.comfort.x__empty_row__mutmut_11
+  original: exposure_s=np.nan if expo is None else expo, comfort_reaction="", health_zone="", dominant_axis="")
+  mutated: exposure_s=np.nan if expo is None else expo, comfort_reaction=None, health_zone="", dominant_axis="")
+  reason: 'every row overwrites comfort_reaction: axis rows with comfort_reaction(k a_w), the motion-sickness row with ''not
+    assessed'', the combined row with comfort_reaction(a_v).'
+
+- module: comfort
+  function: _empty_row
+  mutant: seatvib.comfort.x__empty_row__mutmut_25
+  original: exposure_s=np.nan if expo is None else expo, comfort_reaction="", health_zone="", dominant_axis="")
+  mutated: exposure_s=np.nan if expo is None else expo, comfort_reaction="XXXX", health_zone="", dominant_axis="")
+  reason: 'every row overwrites comfort_reaction: axis rows with comfort_reaction(k a_w), the motion-sickness row with ''not
+    assessed'', the combined row with comfort_reaction(a_v).'
+
+- module: comfort
+  function: read_wk_table
+  mutant: seatvib.comfort.x_read_wk_table__mutmut_42
+  original: df["wk_factor"] = df["wk_factor_x1000"].to_numpy(dtype=float) / 1000.0
+  mutated: df["wk_factor"] = df["wk_factor_x1000"].to_numpy(dtype=None) / 1000.0
+  reason: read_table leaves wk_factor_x1000 numeric (it checks it positive); an int64 column divided by 1000.0 gives the same
+    float64 values as converting it to float first (integers below 2**53 convert exactly).
+
+- module: effects
+  function: _append
+  mutant: seatvib.effects.x__append__mutmut_13
+  original: 'col = lambda xs: [np.asarray(x, float).reshape(-1, 1) for x in xs]  # noqa: E731'
+  mutated: 'col = lambda xs: [np.asarray(x, None).reshape(-1, 1) for x in xs]  # noqa: E731'
+  reason: np.asarray(x, None) keeps the dtype; the column is then stacked with np.hstack onto the float theta, which promotes
+    it to float64 with the same values.
+
+- module: effects
+  function: _append
+  mutant: seatvib.effects.x__append__mutmut_15
+  original: 'col = lambda xs: [np.asarray(x, float).reshape(-1, 1) for x in xs]  # noqa: E731'
+  mutated: 'col = lambda xs: [np.asarray(x, ).reshape(-1, 1) for x in xs]  # noqa: E731'
+  reason: np.asarray(x) keeps the dtype; the column is then stacked with np.hstack onto the float theta, which promotes it
+    to float64 with the same values.
+
+- module: effects
+  function: _append
+  mutant: seatvib.effects.x__append__mutmut_17
+  original: 'col = lambda xs: [np.asarray(x, float).reshape(-1, 1) for x in xs]  # noqa: E731'
+  mutated: 'col = lambda xs: [np.asarray(x, float).reshape(-2, 1) for x in xs]  # noqa: E731'
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_12
+  original: eta = np.where(seat[None, :], e[:, :1], e[:, 1:2])
+  mutated: eta = np.where(seat[None, :], e[:, :1], e[:, 1:3])
+  reason: e has exactly the effect's two columns (BoundEffect.map checks the count; combine hands each effect its own slice),
+    so e[:, 1:3] is e[:, 1:2].
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_15
+  original: return Mapped(mp.theta, loss_factor=eta, damping_exponent=mp.damping_exponent,
+  mutated: return Mapped(mp.theta, loss_factor=eta, damping_exponent=None,
+  reason: 'the damping law is always None when hysteretic_damping maps: BoundEffect.map starts from Mapped(theta), and combine
+    applies effects by ascending order, where frequency_dependent_damping (order 4), the only effect that sets a law, comes
+    after hysteretic_damping (order 3).'
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_16
+  original: damping_ref_hz=mp.damping_ref_hz)
+  mutated: damping_ref_hz=None)
+  reason: 'the damping law is always None when hysteretic_damping maps: BoundEffect.map starts from Mapped(theta), and combine
+    applies effects by ascending order, where frequency_dependent_damping (order 4), the only effect that sets a law, comes
+    after hysteretic_damping (order 3).'
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_19
+  original:
+  - return Mapped(mp.theta, loss_factor=eta, damping_exponent=mp.damping_exponent,
+  - damping_ref_hz=mp.damping_ref_hz)
+  mutated: return Mapped(mp.theta, loss_factor=eta, damping_ref_hz=mp.damping_ref_hz)
+  reason: 'the damping law is always None when hysteretic_damping maps: BoundEffect.map starts from Mapped(theta), and combine
+    applies effects by ascending order, where frequency_dependent_damping (order 4), the only effect that sets a law, comes
+    after hysteretic_damping (order 3).'
+
+- module: effects
+  function: _bind_hysteretic
+  mutant: seatvib.effects.x__bind_hysteretic__mutmut_20
+  original: damping_ref_hz=mp.damping_ref_hz)
+  mutated: )
+  reason: 'the damping law is always None when hysteretic_damping maps: BoundEffect.map starts from Mapped(theta), and combine
+    applies effects by ascending order, where frequency_dependent_damping (order 4), the only effect that sets a law, comes
+    after hysteretic_damping (order 3).'
+
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_72
+  original: m = np.array(mp.theta[:, base.mass_slice], dtype=float)
+  mutated: m = np.array(mp.theta[:, base.mass_slice], dtype=None)
+  reason: mp.theta is float64 (BoundEffect.map builds it with dtype=float), so np.array copies it with the same dtype either
+    way.
+
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_74
+  original: m = np.array(mp.theta[:, base.mass_slice], dtype=float)
+  mutated: m = np.array(mp.theta[:, base.mass_slice], )
+  reason: mp.theta is float64 (BoundEffect.map builds it with dtype=float), so np.array copies it with the same dtype either
+    way.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_1
+  original: 'reroute_seat_to: str | None = None, description: str = "") -> LumpedModel:'
+  mutated: 'reroute_seat_to: str | None = None, description: str = "XXXX") -> LumpedModel:'
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_33
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get(None, "")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_34
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("description", None)
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_35
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_36
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("description", )
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_37
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("XXdescriptionXX", "")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_38
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("DESCRIPTION", "")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_39
+  original: d["description"] = description or d.get("description", "")
+  mutated: d["description"] = description or d.get("description", "XXXX")
+  reason: every caller of _extended_model (_bind_backrest, _bind_visceral, _bind_cushion) passes a non-empty description,
+    so the fallback after 'or' is never evaluated.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_41
+  original: d["stht_output"] = base.mass_names[base.stht_output]
+  mutated: d["XXstht_outputXX"] = base.mass_names[base.stht_output]
+  reason: base.to_dict() already holds this key with the same value (LumpedModel.to_dict writes stht_output as the mass name
+    and total_mass_kg), so the assignment only rewrites it.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_42
+  original: d["stht_output"] = base.mass_names[base.stht_output]
+  mutated: d["STHT_OUTPUT"] = base.mass_names[base.stht_output]
+  reason: base.to_dict() already holds this key with the same value (LumpedModel.to_dict writes stht_output as the mass name
+    and total_mass_kg), so the assignment only rewrites it.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_44
+  original: d["total_mass_kg"] = base.total_mass_kg
+  mutated: d["XXtotal_mass_kgXX"] = base.total_mass_kg
+  reason: base.to_dict() already holds this key with the same value (LumpedModel.to_dict writes stht_output as the mass name
+    and total_mass_kg), so the assignment only rewrites it.
+
+- module: effects
+  function: _extended_model
+  mutant: seatvib.effects.x__extended_model__mutmut_45
+  original: d["total_mass_kg"] = base.total_mass_kg
+  mutated: d["TOTAL_MASS_KG"] = base.total_mass_kg
+  reason: base.to_dict() already holds this key with the same value (LumpedModel.to_dict writes stht_output as the mass name
+    and total_mass_kg), so the assignment only rewrites it.
+
+- module: effects
+  function: _seat_links
+  mutant: seatvib.effects.x__seat_links__mutmut_2
+  original: return np.array([(-1 in l) for l in model.links], dtype=bool)
+  mutated: return np.array([(-1 in l) for l in model.links], dtype=None)
+  reason: numpy makes a bool array from a list of Python bools without being told.
+
+- module: effects
+  function: _seat_links
+  mutant: seatvib.effects.x__seat_links__mutmut_4
+  original: return np.array([(-1 in l) for l in model.links], dtype=bool)
+  mutated: return np.array([(-1 in l) for l in model.links], )
+  reason: numpy makes a bool array from a list of Python bools without being told.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_4
+  original: f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+  mutated: f = np.atleast_1d(np.asarray(freq_hz, dtype=None))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_6
+  original: f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+  mutated: f = np.atleast_1d(np.asarray(freq_hz, ))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_33
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(None), (N,))
+  reason: ndarray.reshape(None) leaves the shape unchanged and the value is a 1-D array (a damping law per population row)
+    in every caller, so reshape(-1) is the same.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_35
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=None).reshape(-1), (N,))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_37
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, ).reshape(-1), (N,))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_39
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, dtype=float).reshape(-2), (N,))
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_44
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(None)
+  reason: ndarray.reshape(None) leaves the shape unchanged and the value is a 1-D array (a damping law per population row)
+    in every caller, so reshape(-1) is the same.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_46
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, None).reshape(-1)
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_48
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, ).reshape(-1)
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: extended_magnitudes
+  mutant: seatvib.effects.x_extended_magnitudes__mutmut_50
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-2)
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_4
+  original: f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+  mutated: f = np.atleast_1d(np.asarray(freq_hz, dtype=None))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_6
+  original: f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+  mutated: f = np.atleast_1d(np.asarray(freq_hz, ))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_23
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(None), (N,))
+  reason: ndarray.reshape(None) leaves the shape unchanged and the value is a 1-D array (a damping law per population row)
+    in every caller, so reshape(-1) is the same.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_25
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, None).reshape(-1), (N,))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_27
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, ).reshape(-1), (N,))
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_29
+  original: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-1), (N,))
+  mutated: alpha = np.broadcast_to(np.asarray(mapped.damping_exponent, float).reshape(-2), (N,))
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_34
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(None)
+  reason: ndarray.reshape(None) leaves the shape unchanged and the value is a 1-D array (a damping law per population row)
+    in every caller, so reshape(-1) is the same.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_36
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, None).reshape(-1)
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_38
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, ).reshape(-1)
+  reason: the array is used only in floating-point arithmetic (or converted to float by its consumer), so an integer or float
+    input gives the same values either way.
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_40
+  original: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-1)
+  mutated: fref = F_REF_HZ if mapped.damping_ref_hz is None else np.asarray(mapped.damping_ref_hz, float).reshape(-2)
+  reason: numpy treats any negative size in reshape as 'infer this dimension' (numpy 2.4), so reshape(-2) is reshape(-1).
+
+- module: effects
+  function: log_response_jacobian
+  mutant: seatvib.effects.x_log_response_jacobian__mutmut_64
+  original: M, C, K, b_k, b_c = model.matrices(th, loss_factor=None if mapped.loss_factor is None else eta)
+  mutated: M, C, K, b_k, b_c = model.matrices(th, loss_factor=None if (mapped.loss_factor is None) and False else eta)
+  reason: 'without loss factors eta is all zeros, and LumpedModel.matrices with a zero loss factor gives K (1 + 0j): the same
+    complex values the real K takes in the complex solve, so T, F and the derivatives are unchanged.'
+
+- module: effects
+  function: BoundEffect.map
+  mutant: seatvib.effects.xǁBoundEffectǁmap__mutmut_4
+  original: bt = np.atleast_2d(np.asarray(base_theta, dtype=float))
+  mutated: bt = np.atleast_2d(np.asarray(base_theta, dtype=None))
+  reason: bt is used only for its shape before np.array(bt, dtype=float) makes the float copy handed on.
+
+- module: effects
+  function: BoundEffect.map
+  mutant: seatvib.effects.xǁBoundEffectǁmap__mutmut_6
+  original: bt = np.atleast_2d(np.asarray(base_theta, dtype=float))
+  mutated: bt = np.atleast_2d(np.asarray(base_theta, ))
+  reason: bt is used only for its shape before np.array(bt, dtype=float) makes the float copy handed on.
+
+- module: effects
+  function: BoundEffect.map
+  mutant: seatvib.effects.xǁBoundEffectǁmap__mutmut_52
+  original: return self._map(Mapped(np.array(bt, dtype=float)), e)
+  mutated: return self._map(Mapped(np.array(bt, dtype=None)), e)
+  reason: bt is already float64 (np.asarray(base_theta, dtype=float) above), so the copy has the same dtype.
+
+- module: effects
+  function: BoundEffect.map
+  mutant: seatvib.effects.xǁBoundEffectǁmap__mutmut_54
+  original: return self._map(Mapped(np.array(bt, dtype=float)), e)
+  mutated: return self._map(Mapped(np.array(bt, )), e)
+  reason: bt is already float64 (np.asarray(base_theta, dtype=float) above), so the copy has the same dtype.
+
+- module: effects
+  function: Effect.encode
+  mutant: seatvib.effects.xǁEffectǁencode__mutmut_4
+  original: v = np.atleast_1d(np.asarray(values, dtype=float))
+  mutated: v = np.atleast_1d(np.asarray(values, dtype=None))
+  reason: each column goes through EffectParam.encode, which converts to float; without parameters the result is np.zeros
+    (float) of the leading shape.
+
+- module: effects
+  function: Effect.encode
+  mutant: seatvib.effects.xǁEffectǁencode__mutmut_6
+  original: v = np.atleast_1d(np.asarray(values, dtype=float))
+  mutated: v = np.atleast_1d(np.asarray(values, ))
+  reason: each column goes through EffectParam.encode, which converts to float; without parameters the result is np.zeros
+    (float) of the leading shape.
+
+- module: effects
+  function: Effect.decode
+  mutant: seatvib.effects.xǁEffectǁdecode__mutmut_4
+  original: x = np.atleast_1d(np.asarray(x, dtype=float))
+  mutated: x = np.atleast_1d(np.asarray(x, dtype=None))
+  reason: each column goes through EffectParam.decode, which converts to float; without parameters the result is np.zeros
+    (float) of the leading shape.
+
+- module: effects
+  function: Effect.decode
+  mutant: seatvib.effects.xǁEffectǁdecode__mutmut_6
+  original: x = np.atleast_1d(np.asarray(x, dtype=float))
+  mutated: x = np.atleast_1d(np.asarray(x, ))
+  reason: each column goes through EffectParam.decode, which converts to float; without parameters the result is np.zeros
+    (float) of the leading shape.
+
+- module: comfort
+  function: _digital_eval
+  mutant: seatvib.comfort.x__digital_eval__mutmut_15
+  original: num = np.prod(zz[:, None] - z[None, :], axis=1) if z.size else np.ones_like(zz)
+  mutated: num = np.prod(zz[:, None] - z[None, :], axis=None) if z.size else np.ones_like(zz)
+  reason: the one caller, _matched_section, evaluates at a single frequency (f_hz of shape (1,)), so the product over all
+    of the (1, n) array equals the product along axis 1 and [0] picks the same number.
+
+- module: comfort
+  function: _digital_eval
+  mutant: seatvib.comfort.x__digital_eval__mutmut_25
+  original: den = np.prod(zz[:, None] - p[None, :], axis=1) if p.size else np.ones_like(zz)
+  mutated: den = np.prod(zz[:, None] - p[None, :], axis=None) if p.size else np.ones_like(zz)
+  reason: the one caller, _matched_section, evaluates at a single frequency (f_hz of shape (1,)), so the product over all
+    of the (1, n) array equals the product along axis 1 and [0] picks the same number.
+
+- module: effects
+  function: _bind_cushion
+  mutant: seatvib.effects.x__bind_cushion__mutmut_28
+  original: '[{"name": "m_c", "label": "Seat cushion", "value": 1.0, "unit": "kg", "source": "effect parameter"}],'
+  mutated: '[{"name": "m_c", "label": "Seat cushion", "value": 1.0, "XXunitXX": "kg", "source": "effect parameter"}],'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _bind_cushion
+  mutant: seatvib.effects.x__bind_cushion__mutmut_29
+  original: '[{"name": "m_c", "label": "Seat cushion", "value": 1.0, "unit": "kg", "source": "effect parameter"}],'
+  mutated: '[{"name": "m_c", "label": "Seat cushion", "value": 1.0, "UNIT": "kg", "source": "effect parameter"}],'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_40
+  original: '[{"name": "m_v", "label": "Viscera", "value": 1.0, "unit": "kg", "source": "effect parameter"}],'
+  mutated: '[{"name": "m_v", "label": "Viscera", "value": 1.0, "XXunitXX": "kg", "source": "effect parameter"}],'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_41
+  original: '[{"name": "m_v", "label": "Viscera", "value": 1.0, "unit": "kg", "source": "effect parameter"}],'
+  mutated: '[{"name": "m_v", "label": "Viscera", "value": 1.0, "UNIT": "kg", "source": "effect parameter"}],'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _link
+  mutant: seatvib.effects.x__link__mutmut_9
+  original: 'return {"between": [a, b], "k": {"name": k, "value": kval, "unit": "N/m", "source": "effect parameter"},'
+  mutated: 'return {"between": [a, b], "k": {"name": k, "value": kval, "XXunitXX": "N/m", "source": "effect parameter"},'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _link
+  mutant: seatvib.effects.x__link__mutmut_10
+  original: 'return {"between": [a, b], "k": {"name": k, "value": kval, "unit": "N/m", "source": "effect parameter"},'
+  mutated: 'return {"between": [a, b], "k": {"name": k, "value": kval, "UNIT": "N/m", "source": "effect parameter"},'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _link
+  mutant: seatvib.effects.x__link__mutmut_24
+  original: '"c": {"name": c, "value": cval, "unit": "N s/m", "source": "effect parameter"}}'
+  mutated: '"c": {"name": c, "value": cval, "XXunitXX": "N s/m", "source": "effect parameter"}}'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: effects
+  function: _link
+  mutant: seatvib.effects.x__link__mutmut_25
+  original: '"c": {"name": c, "value": cval, "unit": "N s/m", "source": "effect parameter"}}'
+  mutated: '"c": {"name": c, "value": cval, "UNIT": "N s/m", "source": "effect parameter"}}'
+  reason: 'model_from_dict gives a parameter without a ''unit'' key its SI default (kg for a mass, _PARAM_UNITS: N/m, N s/m),
+    the same unit written here.'
+
+- module: roads
+  function: iri_table
+  mutant: seatvib.roads.x_iri_table__mutmut_10
+  original: columns=IRI_TABLE_COLUMNS)
+  mutated: columns=None)
+  reason: the DataFrame is built from a dict whose keys are written in IRI_TABLE_COLUMNS order, so columns=None gives the
+    same columns in the same order.
+
+- module: roads
+  function: isotropic_coherence
+  mutant: seatvib.roads.x_isotropic_coherence__mutmut_40
+  original: 'with np.errstate(divide="ignore", invalid="ignore", over="ignore"):'
+  mutated: 'with np.errstate(divide="ignore", invalid="ignore", over=None):'
+  reason: 'no numpy operation in the block can overflow: scipy.special.gammaln/kve report through scipy''s own error handling,
+    and np.exp(logr) has logr = log(rho) <= 0 up to rounding (2^(1-v) x^v K_v(x) / Gamma(v) decreases from 1 at x = 0), far
+    below exp''s overflow at 709.'
+
+- module: roads
+  function: measured_road_table
+  mutant: seatvib.roads.x_measured_road_table__mutmut_28
+  original: 'for r in seg.itertuples(index=False):'
+  mutated: 'for r in seg.itertuples(index=None):'
+  reason: DataFrame.itertuples tests 'if index:', so index=None (falsy) is index=False.
+
+- module: roads
+  function: read_profile
+  mutant: seatvib.roads.x_read_profile__mutmut_33
+  original: line = raw.split("#", 1)[0].strip()
+  mutated: line = raw.split("#", )[0].strip()
+  reason: str.split('#') and str.split('#', 1) have the same first element, the text before the first '#'.
+
+- module: roads
+  function: read_profile
+  mutant: seatvib.roads.x_read_profile__mutmut_9
+  original: header_seen = False
+  mutated: header_seen = None
+  reason: header_seen is only read as 'not header_seen' and set to True, so None and False behave alike.
+
+- module: roads
+  function: rectified_slope
+  mutant: seatvib.roads.x_rectified_slope__mutmut_49
+  original: weight = 2.0 if lam_c[m].imag > 0 else 1.0
+  mutated: weight = 2.0 if lam_c[m].imag > 0 else 2.0
+  reason: 'the else branch is for a real mode, and the golden car (published constants of golden_car_matrices) has none: its
+    four eigenvalues are two complex-conjugate pairs (-20.4 +- 64.4j, -2.59 +- 7.32j 1/s), so every mode run has imag > 0
+    and weight 2.'
+
+- module: vehicle
+  function: LinearOccupant.__post_init__
+  mutant: seatvib.vehicle.xǁLinearOccupantǁ__post_init____mutmut_32
+  original: n = arrays["M"].shape[0] if arrays["M"].ndim == 2 else -1
+  mutated: n = arrays["M"].shape[1] if arrays["M"].ndim == 2 else -1
+  reason: for a square M both give n; for a 2-D M that is not square the check of M right after fails with the same message
+    either way (its shape is (n, n) for neither choice of n).
+
+- module: vehicle
+  function: temporal_road_psd
+  mutant: seatvib.vehicle.x_temporal_road_psd__mutmut_5
+  original: return np.asarray(spatial_psd_fn(np.asarray(f_hz, dtype=float) / v), dtype=float) / v
+  mutated: return np.asarray(spatial_psd_fn(np.asarray(f_hz, dtype=float) / v), dtype=None) / v
+  reason: the result is divided by the float speed v right away, so an integer or float array from spatial_psd_fn gives the
+    same float64 values.
+
+- module: vehicle
+  function: temporal_road_psd
+  mutant: seatvib.vehicle.x_temporal_road_psd__mutmut_11
+  original: return np.asarray(spatial_psd_fn(np.asarray(f_hz, dtype=float) / v), dtype=float) / v
+  mutated: return np.asarray(spatial_psd_fn(np.asarray(f_hz, dtype=None) / v), dtype=float) / v
+  reason: f_hz / v with the float speed v is float64 whatever the dtype of f_hz, so the spatial PSD sees the same wavenumbers.
+
+- module: vehicle
+  function: VehicleSystem.seat_psd
+  mutant: seatvib.vehicle.xǁVehicleSystemǁseat_psd__mutmut_18
+  original: rho = np.ones_like(f)
+  mutated: rho = np.ones_like(None)
+  reason: np.ones_like(None) is the 0-d array 1 (object dtype); 2 * rho * Re(...) then broadcasts that 1 over the frequencies
+    and numpy returns float64, the same values as np.ones_like(f).
+
+- module: vehicle
+  function: VehicleSystem.__init__
+  mutant: seatvib.vehicle.xǁVehicleSystemǁ__init____mutmut_322
+  original: C[o, o] += occupant.C
+  mutated: C[o, o] = occupant.C
+  reason: 'the occupant block C[o, o] (rows and columns nv..nd) is still zero here: the cushion and seat-suspension terms
+    added before involve only the seat pan and the floor point, which are vehicle DoFs, so ''='' and ''+='' give the same
+    matrix.'
+
+- module: vehicle
+  function: VehicleSystem._gravity
+  mutant: seatvib.vehicle.xǁVehicleSystemǁ_gravity__mutmut_3
+  original: r = np.ones(M.shape[0])
+  mutated: r = np.ones(M.shape[1])
+  reason: M is square (a mass matrix), so M.shape[1] = M.shape[0].
+
+- module: vehicle
+  function: _numba_kernel
+  mutant: seatvib.vehicle.x__numba_kernel__mutmut_9
+  original: _KERNEL = numba.njit(cache=True, nogil=True)(_etd2_loop)
+  mutated: _KERNEL = numba.njit(cache=True, nogil=False)(_etd2_loop)
+  reason: nogil only lets other threads run while the compiled loop runs; nothing in seatvib calls it from several threads,
+    and the results are the same.
+
+- module: vehicle
+  function: _Road.positions
+  mutant: seatvib.vehicle.xǁ_Roadǁpositions__mutmut_3
+  original: t = np.asarray(t, dtype=float)
+  mutated: t = np.asarray(t, dtype=None)
+  reason: t is only used in x0 + L + v t with the float speed v, which is float64 whatever the dtype of t.
+
+- module: fit
+  function: is_physical
+  mutant: seatvib.fit.x_is_physical__mutmut_16
+  original: ok &= np.all(np.abs(ext) <= constraints.max_static_deflection_m, axis=1)
+  mutated: ok = np.all(np.abs(ext) <= constraints.max_static_deflection_m, axis=1)
+  reason: ok is all True just before (np.ones, and this is the first check), so ok = check and ok &= check give the same array.
+
+- module: fit
+  function: Ensemble.identifiable
+  mutant: seatvib.fit.xǁEnsembleǁidentifiable__mutmut_24
+  original: prior = pd.concat([pd.DataFrame(self.prior_draws, columns=self.param_names), self.derived("prior")], axis=1)
+  mutated: prior = pd.concat([pd.DataFrame(self.prior_draws, columns=self.param_names), self.derived(None)], axis=1)
+  reason: Ensemble.derived takes the prior draws for any which other than 'posterior', so derived(None) is derived('prior').
+
+- module: fit
+  function: Ensemble.identifiable
+  mutant: seatvib.fit.xǁEnsembleǁidentifiable__mutmut_30
+  original: a = post[col].to_numpy(float)
+  mutated: a = post[col].to_numpy(None)
+  reason: the columns are float64 (parameter draws and body_summary values), so to_numpy(None) returns the same float64 array
+    as to_numpy(float).
+
+- module: fit
+  function: _Residuals.__call__
+  mutant: seatvib.fit.xǁ_Residualsǁ__call____mutmut_15
+  original: outputs=(self.model.stht_output,) if "stht" in use else ())
+  mutated: )
+  reason: 'body_frf_jacobian''s default outputs is (model.stht_output,): the same as the argument when STHT is used; without
+    STHT only the extra, unused derivative of the STHT mass is computed, and nothing returned changes.'
+
+- module: fit
+  function: pareto_front
+  mutant: seatvib.fit.x_pareto_front__mutmut_59
+  original: ("n_gen", n_gen), seed=seed, verbose=False)
+  mutated: ("n_gen", n_gen), seed=seed, )
+  reason: pymoo's Algorithm takes verbose=False by default (pymoo 0.6), the value passed; it only controls printing.
+
+- module: fit
+  function: ensemble
+  mutant: seatvib.fit.x_ensemble__mutmut_159
+  original: sampler.run_mcmc(p0, st.n_burn + st.n_steps, progress=False)
+  mutated: sampler.run_mcmc(p0, st.n_burn + st.n_steps, progress=True)
+  reason: progress only switches emcee's tqdm progress bar on stderr; the chain, its random state and everything returned
+    are the same.
+
+- module: fit
+  function: Bounds.from_config
+  mutant: seatvib.fit.xǁBoundsǁfrom_config__mutmut_17
+  original: over = cfg.get("overrides", {}) or {}
+  mutated: over = cfg.get("overrides", None) or {}
+  reason: a missing 'overrides' gives None instead of {}, and 'or {}' turns both into {}.
+
+- module: fit
+  function: ParamMap.to_u
+  mutant: seatvib.fit.xǁParamMapǁto_u__mutmut_4
+  original: theta = np.atleast_2d(np.asarray(theta, dtype=float))
+  mutated: theta = np.atleast_2d(np.asarray(theta, dtype=None))
+  reason: theta is only used in float arithmetic (differences with float bounds, np.log), so integer input gives the same
+    float64 result.
+
+- module: fit
+  function: _Residuals.terms
+  mutant: seatvib.fit.xǁ_Residualsǁterms__mutmut_116
+  original: Ho = np.empty((S, 3, U, U))
+  mutated: Ho = np.empty((S, 4, U, U))
+  reason: data_terms fills only the three response slots Ho[:, 0..2] and only those are returned; a fourth, unused slot changes
+    nothing.
+
+- module: fit
+  function: project_masses
+  mutant: seatvib.fit.x_project_masses__mutmut_5
+  original: m = np.array(np.atleast_2d(m), dtype=float)
+  mutated: m = np.array(np.atleast_2d(m), )
+  reason: the copy is clipped right away with the float bounds lo, hi, and np.clip of an integer array with float bounds returns
+    float64, so every later step sees the same float array.
+
+- module: fit
+  function: _Merit._in_s
+  mutant: seatvib.fit.xǁ_Meritǁ_in_s__mutmut_21
+  original: if self.kind in ("J1", "J2", "J3") else None, method=self.method)
+  mutated: if self.kind in ("J1", "j2", "J3") else None, method=self.method)
+  reason: with the kind misspelt in the test, a J2 merit asks the residuals for every response instead of DPMI alone; it then
+    reads only parts[1], which is the same DPMI term, so value, gradient and Hessian are unchanged (only two unused terms
+    are computed).
+
+- module: fit
+  function: _Residuals.__call__
+  mutant: seatvib.fit.xǁ_Residualsǁ__call____mutmut_17
+  original: outputs=(self.model.stht_output,) if "stht" in use else ())
+  mutated: outputs=(self.model.stht_output,) if ("stht" in use) or True else ())
+  reason: the STHT derivative is then also computed when STHT is not used; it is read only for the 'stht' key, so nothing
+    returned changes.
+
+- module: fit
+  function: Bounds.encode
+  mutant: seatvib.fit.xǁBoundsǁencode__mutmut_3
+  original: theta = np.asarray(theta, dtype=float)
+  mutated: theta = np.asarray(theta, dtype=None)
+  reason: np.where(self.log, np.log10(theta), theta) with the float log10 branch returns float64 for integer input too, with
+    the same values.

@@ -1,0 +1,662 @@
+"""fit: the converged fit and the ensemble on bodies small enough to check by brute force and closed
+form in seconds (the runs on the paper's body in test_fit_converged.py are marked slow), and the
+settings' checks and messages.
+
+References: a grid search over (k, c) of a one-mass body for the single-objective optima; the
+definitions of the ideal point (Eq 15) and of the summaries; bounds and the mass sum for every draw.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from seatvib.fit import (Bounds, ConvergedSettings, EnsembleSettings, MeasuredData, ensemble, fit_converged,
+                         global_criterion, objectives, read_ensemble_csv, body_summary)
+from seatvib.frf import body_frf
+from seatvib.models import model_from_dict
+
+F = np.geomspace(0.5, 20.0, 40)
+TINY = dict(n_starts=8, max_iter=60, hop_chains=2, hop_children=2, hop_rounds=2, hop_coords=2, stall_rounds=2,
+            hop_confirm=2, polish_top=2, polish_iter=150, slsqp_top=1, n_eq15_seeds=2)
+BOUNDS_CFG = {"mass_kg": [1.0, 200.0], "stiffness_n_per_m": [1e3, 1e7], "damping_n_s_per_m": [10.0, 1e5]}
+
+
+def _sdof():
+    return model_from_dict({"name": "sdof", "stht_output": "m1", "masses": [{"name": "m1", "value": 60.0}],
+                            "links": [{"between": ["seat", "m1"], "k": {"name": "k1", "value": 5e4},
+                                       "c": {"name": "c1", "value": 1.2e3}}]})
+
+
+def _data(model, theta, keys=("stht", "dpmi", "apm")):
+    """The body's own responses with a deterministic 3 % ripple (no parameter set fits them exactly)."""
+    r = body_frf(model, theta, F).magnitudes()
+    ripple = 1.0 + 0.03 * np.sin(7.0 * np.log(F))
+    return MeasuredData(F, {k: r[k][0] * ripple for k in keys}, {}, "synthetic")
+
+
+@pytest.fixture   # per test: mutmut runs only the tests that call the mutated code themselves
+def sdof_fit():
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    fit = fit_converged(model, data, b, 60.0, ConvergedSettings(seed=3, **TINY))
+    return model, data, b, fit
+
+
+def test_single_objective_optima_are_the_grid_minima(sdof_fit):
+    """J_i* is no worse than the best of a 120 x 120 grid over (k, c) (the mass is the fixed total)."""
+    model, data, b, fit = sdof_fit
+    k = np.geomspace(1e4, 2.5e5, 120)
+    c = np.geomspace(2e2, 8e3, 120)
+    K, C = np.meshgrid(k, c)
+    grid = np.column_stack([np.full(K.size, 60.0), K.ravel(), C.ravel()])
+    J = objectives(model, grid, data)
+    for i in range(3):
+        assert fit.J_star[i] <= J[:, i].min() * (1 + 1e-6), i
+        # theta_star attains J_star
+        assert objectives(model, fit.theta_star[i], data)[0, i] == pytest.approx(fit.J_star[i], rel=1e-9)
+
+
+def test_refit_is_consistent_with_its_ideal_point(sdof_fit):
+    model, data, b, fit = sdof_fit
+    np.testing.assert_allclose(fit.J, objectives(model, fit.theta, data)[0], rtol=1e-9)
+    assert np.all(fit.J >= fit.J_star * (1 - 1e-9))
+    assert fit.criterion == pytest.approx(float(global_criterion(fit.J, fit.J_star)[0]), rel=1e-9)
+    assert fit.theta[0] == pytest.approx(60.0, rel=1e-12)
+    np.testing.assert_allclose(fit.theta[1:], model.defaults[1:], rtol=0.1)      # the ripple moves it a little
+    assert np.all((fit.theta >= b.lower) & (fit.theta <= b.upper))
+
+
+def test_diagnostics_summary_and_frame(sdof_fit):
+    model, data, b, fit = sdof_fit
+    assert set(fit.diagnostics) == {"J1", "J2", "J3", "eq15"}
+    for key, d in fit.diagnostics.items():
+        assert d["n_random_starts"] == TINY["n_starts"]
+        assert d["n_starts"] >= d["n_random_starts"] and 1 <= d["n_feasible"] <= d["n_starts"]
+        assert 1 <= d["n_within_1pct"] <= d["n_feasible"]
+        assert d["n_rounds"] <= TINY["hop_rounds"] and d["n_lm_iterations"] > 0
+    assert fit.diagnostics["eq15"]["best"] == pytest.approx(fit.criterion)
+    for i in range(3):
+        assert fit.diagnostics[f"J{i + 1}"]["best"] == pytest.approx(fit.J_star[i])
+    s = fit.summary()
+    assert s["method"] == "converged" and s["model"] == "sdof" and s["physical_constraints"] is None
+    assert s["J"] == {"J1": fit.J[0], "J2": fit.J[1], "J3": fit.J[2]}
+    assert s["J_star"] == {"J1": fit.J_star[0], "J2": fit.J_star[1], "J3": fit.J_star[2]}
+    assert s["total_mass_kg"] == pytest.approx(60.0, rel=1e-12) and s["criterion_eq15"] == fit.criterion
+    assert s["single_objective_optima"]["J2*"] == dict(zip(model.param_names, fit.theta_star[1]))
+    assert s["settings"] == {k: getattr(fit.settings, k) for k in ConvergedSettings.__dataclass_fields__}
+    assert set(s["convergence"]) == set(fit.diagnostics)
+    df = fit.parameters_frame()
+    assert list(df.columns) == ["parameter", "value"] and list(df["parameter"]) == model.param_names
+    np.testing.assert_array_equal(df["value"], fit.theta)
+    th, val, feas = fit.endpoints["J1"]
+    assert th.shape[1] == 3 and val.shape == feas.shape and np.min(val[feas]) == pytest.approx(fit.J_star[0])
+
+
+def test_converged_fit_is_reproducible_and_fits_only_the_given_responses():
+    model = _sdof()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    data = _data(model, model.defaults, keys=("stht",))
+    a = fit_converged(model, data, b, 60.0, ConvergedSettings(seed=5, **TINY))
+    c = fit_converged(model, data, b, 60.0, ConvergedSettings(seed=5, **TINY))
+    np.testing.assert_array_equal(a.theta, c.theta)
+    assert set(a.diagnostics) == {"J1", "eq15"}
+    assert np.isnan(a.J_star[1]) and np.isnan(a.J_star[2]) and np.all(np.isnan(a.theta_star[1:]))
+    assert list(a.summary()["single_objective_optima"]) == ["J1*"]
+
+
+# ----------------------------------------------------------------- ensemble
+# (a two-mass chain: the ensemble of a one-mass body fails, see the report -- _Posterior indexes with an
+# empty float array when no mass is free)
+ENS = dict(n_walkers=12, n_burn=30, n_steps=60, thin=3, seed=2, n_prior=300, map_iter=60)
+
+
+def _chain():
+    return model_from_dict({"name": "chain", "stht_output": "m2",
+                            "masses": [{"name": "m1", "value": 25.0}, {"name": "m2", "value": 35.0}],
+                            "links": [{"between": ["seat", "m1"], "k": {"name": "k1", "value": 8e4},
+                                       "c": {"name": "c1", "value": 1.5e3}},
+                                      {"between": ["m1", "m2"], "k": {"name": "k2", "value": 4e4},
+                                       "c": {"name": "c2", "value": 6e2}}]})
+
+
+@pytest.fixture   # per test: mutmut runs only the tests that call the mutated code themselves
+def chain_ensemble():
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    return model, data, b, ensemble(model, data, b, 60.0, model.defaults, EnsembleSettings(**ENS))
+
+
+def test_ensemble_draws_lie_in_the_prior_and_round_trip(chain_ensemble, tmp_path):
+    model, data, b, e = chain_ensemble
+    n = ENS["n_walkers"] * (ENS["n_steps"] // ENS["thin"])
+    assert e.draws.shape == (n, 6) and e.log_prob.shape == (n,) and np.all(np.isfinite(e.log_prob))
+    assert np.all((e.draws >= b.lower) & (e.draws <= b.upper))
+    np.testing.assert_allclose(e.draws[:, :2].sum(axis=1), 60.0, rtol=1e-12)   # the mass sum is exact
+    assert e.prior_draws.shape == (ENS["n_prior"], 6)
+    assert np.all((e.prior_draws >= b.lower) & (e.prior_draws <= b.upper))
+    np.testing.assert_allclose(e.prior_draws[:, :2].sum(axis=1), 60.0, rtol=1e-12)
+    # the prior is log-uniform in k and c: its draws spread over most of the four decades of the bounds
+    assert np.log10(e.prior_draws[:, 2].max() / e.prior_draws[:, 2].min()) > 3.0
+    d = e.diagnostics
+    assert 0 < d["acceptance_fraction"] <= 1 and d["responses"] == ["stht", "apm"]
+    assert list(d["theta_map"]) == model.param_names
+    assert e.param_names == model.param_names
+    p = tmp_path / "ens.csv"
+    e.to_csv(p)
+    np.testing.assert_allclose(read_ensemble_csv(model, p), e.draws, rtol=1e-9)
+
+
+def test_ensemble_tables(chain_ensemble):
+    model, data, b, e = chain_ensemble
+    iv = e.intervals()
+    assert list(iv.columns) == ["parameter", "unit", "q025", "q500", "q975", "prior_min", "prior_max"]
+    assert list(iv["unit"]) == ["kg", "kg", "N/m", "N/m", "N s/m", "N s/m"]
+    np.testing.assert_allclose(iv[["q025", "q500", "q975"]].to_numpy(),
+                               np.quantile(e.draws, [0.025, 0.5, 0.975], axis=0).T)
+    np.testing.assert_array_equal(iv["prior_min"], e.prior_draws.min(axis=0))
+    np.testing.assert_array_equal(iv["prior_max"], e.prior_draws.max(axis=0))
+    bd = e.bands(F[:5])
+    assert list(bd.columns[:4]) == ["frequency_hz", "stht_q025", "stht_q500", "stht_q975"]
+    r = body_frf(model, e.draws, F[:5])
+    np.testing.assert_allclose(bd["apm_kg_q500"], np.quantile(r.apm, 0.5, axis=0), rtol=1e-12)
+    np.testing.assert_allclose(bd["stht_q975"], np.quantile(r.stht, 0.975, axis=0), rtol=1e-12)
+    seg = e.bands(F[:5], segments=True, max_draws=20)
+    assert {"T_m1_q025", "T_m2_q975"} <= set(seg.columns)
+    dv = e.derived()
+    np.testing.assert_allclose(dv.to_numpy(float), body_summary(model, e.draws).to_numpy(float), equal_nan=True)
+    dp = e.derived("prior")
+    assert len(dp) == ENS["n_prior"]
+    idf = e.identifiable()
+    assert list(idf["quantity"][:6]) == model.param_names and set(idf["kind"]) == {"parameter", "combination"}
+    row = idf.set_index("quantity").loc["k1"]
+    q = np.quantile(e.draws[:, 2], [0.025, 0.5, 0.975])
+    assert row["posterior_width_ln"] == pytest.approx(np.log(q[2] / q[0]), rel=1e-12)
+    assert row["q500"] == pytest.approx(q[1], rel=1e-12)
+    qp = np.quantile(e.prior_draws[:, 2], [0.025, 0.975])
+    assert row["prior_width_ln"] == pytest.approx(np.log(qp[1] / qp[0]), rel=1e-12)
+    assert row["ratio"] == pytest.approx(row["posterior_width_ln"] / row["prior_width_ln"], rel=1e-12)
+    assert row["pinned"] == (row["ratio"] <= 0.5)
+    assert bool(e.identifiable(contraction=0.0).set_index("quantity").loc["k1", "pinned"]) == (row["ratio"] <= 1.0)
+
+
+def test_ensemble_needs_enough_walkers(chain_ensemble):
+    model, data, b, e = chain_ensemble
+    with pytest.raises(ValueError, match=r"^fit.ensemble.n_walkers: need at least 10 walkers for 5 free parameters$"):
+        ensemble(model, data, b, 60.0, model.defaults, EnsembleSettings(**{**ENS, "n_walkers": 9}))
+
+
+# ----------------------------------------------------------------- settings
+@pytest.mark.parametrize("cfg, msg", [
+    ({"n_start": 3}, r"^fit.converged: unknown key\(s\) \['n_start'\]; known: "),
+    ({"n_starts": "many"}, r"^fit.converged.n_starts: expected a int, got 'many'$"),
+    ({"n_starts": 0}, r"^fit.converged.n_starts: must be positive, got 0$"),
+    ({"hop_sigma": -0.1}, r"^fit.converged.hop_sigma: must be positive, got -0.1$"),
+])
+def test_converged_settings_messages(cfg, msg):
+    with pytest.raises(ValueError, match=msg):
+        ConvergedSettings.from_config(cfg)
+
+
+def test_converged_settings_accept_zero_where_zero_means_none():
+    s = ConvergedSettings.from_config({"seed": 0, "slsqp_top": 0, "hop_rounds": 0, "n_starts": "12"})
+    assert (s.seed, s.slsqp_top, s.hop_rounds, s.n_starts) == (0, 0, 0, 12)
+    assert ConvergedSettings.from_config(None) == ConvergedSettings()
+
+
+@pytest.mark.parametrize("cfg, msg", [
+    ({"walkers": 3}, r"^fit.ensemble: unknown key\(s\) \['walkers'\]; known: "),
+    ({"responses": ["stht", "xyz"]}, r"^fit.ensemble.responses: expected a non-empty list of \['stht', 'dpmi', 'apm'\], "
+                                     r"got \['stht', 'xyz'\]$"),
+    ({"responses": []}, r"^fit.ensemble.responses: expected a non-empty list"),
+    ({"n_steps": "x"}, r"^fit.ensemble.n_steps: expected an integer, got 'x'$"),
+    ({"n_steps": 0}, r"^fit.ensemble.n_steps: must be positive, got 0$"),
+    ({"seed": -1}, r"^fit.ensemble.seed: must be >= 0, got -1$"),
+])
+def test_ensemble_settings_messages(cfg, msg):
+    with pytest.raises(ValueError, match=msg):
+        EnsembleSettings.from_config(cfg)
+
+
+def test_ensemble_settings_from_config():
+    s = EnsembleSettings.from_config({"responses": ["apm"], "seed": 0, "n_walkers": "10"})
+    assert s.responses == ("apm",) and s.seed == 0 and s.n_walkers == 10
+
+
+# ----------------------------------------------------------------- second pass
+from seatvib.fit import (GASettings, PhysicalConstraints, check_physical, fit_paper, identifiability, is_physical,  # noqa: E402,E501
+                         read_measured, residual_vector)
+from seatvib.io import DataError  # noqa: E402
+
+G = 9.80665
+
+
+def _csv(tmp_path, text, name="d.csv"):
+    p = tmp_path / name
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def test_too_few_values_message_counts_rows_responses_and_values(tmp_path):
+    p = _csv(tmp_path, "frequency_hz,stht\n1.0,1.1\n")
+    with pytest.raises(DataError) as e:
+        read_measured(p, use="discover")
+    assert str(e.value).startswith(f"{p}: 1 data row x 1 response (stht) = 1 measured value; the discover needs "
+                                   f"at least 8, i.e. at least 8 rows with these responses (")
+    p = _csv(tmp_path, "frequency_hz,stht,apm_kg\n1.0,1.1,60\n2.0,1.3,62\n")
+    with pytest.raises(DataError) as e:
+        read_measured(p, use="discover")
+    assert str(e.value).startswith(f"{p}: 2 data rows x 2 responses (stht, apm) = 4 measured values; the discover "
+                                   f"needs at least 8, i.e. at least 4 rows with these responses (")
+
+
+def test_measured_frequencies_must_be_positive_and_the_data_is_named_after_the_file(tmp_path):
+    p = _csv(tmp_path, "frequency_hz,stht\n0.0,1.0\n1.0,1.1\n")
+    with pytest.raises(DataError, match=r"column 'frequency_hz' must be positive$"):
+        read_measured(p)
+    p = _csv(tmp_path, "frequency_hz,stht\n0.5,1.0\n1.0,1.1\n", name="ok.csv")
+    assert read_measured(p).name == str(p)
+
+
+def test_from_frame_messages():
+    import pandas as pd
+
+    df = pd.DataFrame([[1.0, 1.0, 2.0]], columns=["frequency_hz", "stht", "stht"])
+    with pytest.raises(DataError, match=r"^mine: duplicate column\(s\) \['stht'\]$"):
+        MeasuredData.from_frame(df, "mine")
+    with pytest.raises(DataError, match=r"^data: missing column 'frequency_hz'$"):
+        MeasuredData.from_frame(pd.DataFrame({"stht": [1.0]}))
+
+
+def test_check_physical_rows_of_a_chain():
+    model = _chain()
+    pc = PhysicalConstraints(max_static_deflection_m=0.05, mass_ranges_kg={"m1": (10.0, 40.0)},
+                             min_damping_ratio_above_band=0.2, min_damping_ratio_in_band=0.05, band_max_hz=20.0)
+    df = check_physical(model, model.defaults, pc)
+    assert list(df.columns) == ["constraint", "item", "value", "limit", "unit", "ok"]
+    sd = df[df["constraint"] == "static_deflection"]
+    assert list(sd["item"]) == ["k1 (seat-m1)", "k2 (m1-m2)"]
+    z1 = 60.0 * G / 8e4                                             # the seat link carries both masses
+    np.testing.assert_allclose(sd["value"], [z1, 35.0 * G / 4e4], rtol=1e-12)
+    mm = df[df["constraint"].isin(["mass_min", "mass_max"])]
+    assert list(mm["constraint"]) == ["mass_min", "mass_max"] and list(mm["item"]) == ["m1", "m1"]
+    assert list(mm["value"]) == [25.0, 25.0] and list(mm["limit"]) == [10.0, 40.0] and list(mm["unit"]) == ["kg", "kg"]
+    inb = df[df["constraint"] == "damping_ratio_in_band"]
+    from seatvib.frf import modes
+
+    md = modes(model, model.defaults)
+    osc = md[(md["kind"] == "oscillatory") & (md["natural_frequency_hz"] <= 20.0)]
+    assert len(inb) == len(osc) >= 1 and set(inb["unit"]) == {"-"}
+    np.testing.assert_allclose(inb["value"], osc["damping_ratio"])
+    assert df["ok"].all() and not df.isna().any().any()
+
+
+def test_physical_constraints_from_config_reads_every_key():
+    pc = PhysicalConstraints.from_config({"band_max_hz": 30.0, "g_m_per_s2": 9.81, "max_static_deflection_m": None},
+                                         60.0)
+    assert pc.band_max_hz == 30.0 and pc.g == 9.81 and pc.max_static_deflection_m is None
+    with pytest.raises(ValueError, match=r"^fit.physical.band_max_hz: must be positive \(or null to switch it off\), "
+                                         r"got 0.0$"):
+        PhysicalConstraints.from_config({"band_max_hz": 0}, 60.0)
+
+
+def test_identifiability_of_a_one_mass_body_by_direct_differences():
+    """One mass (fixed by the total): directions ln k and ln c; cov = s^2 (J^T J)^-1 with J the central
+    differences of the normalised residuals, s^2 = |r|^2 / (n_res - 2)."""
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    th = model.defaults
+    df = identifiability(model, th, data, b, 60.0)
+    h = 1e-4
+    cols = []
+    for i in (1, 2):
+        d = np.zeros(3)
+        d[i] = h * th[i]
+        cols.append((residual_vector(model, th + d, data) - residual_vector(model, th - d, data)) / (2 * h))
+    J = np.column_stack(cols)
+    r0 = residual_vector(model, th, data)
+    cov = float(r0 @ r0) / (r0.size - 2) * np.linalg.inv(J.T @ J)
+    np.testing.assert_allclose(df["rel_sd_linearised"].to_numpy()[1:], np.sqrt(np.diag(cov)), rtol=1e-6)
+    assert df["rel_sd_linearised"].iloc[0] == 0.0                    # the mass is not free
+    np.testing.assert_allclose(df["sensitivity"].to_numpy()[1:], np.linalg.norm(J, axis=0), rtol=1e-6)
+    assert list(df["value"]) == list(th) and list(df["at_bound"]) == ["", "", ""]
+    assert df.attrs["n_residuals"] == 3 * F.size
+
+
+def test_body_summary_of_one_mass_is_its_closed_form():
+    model = _sdof()
+    th = np.array([[60.0, 5e4, 1.2e3], [60.0, 8e4, 6e2]])
+    s = body_summary(model, th)
+    k, c, m = th[:, 1], th[:, 2], 60.0
+    np.testing.assert_allclose(s["static_stiffness_n_per_m"], k, rtol=1e-12)   # sag m g / k
+    np.testing.assert_allclose(s["fu1_hz"], np.sqrt(k / m) / (2 * np.pi), rtol=1e-12)
+    np.testing.assert_allclose(s["f1_hz"], np.sqrt(k / m) / (2 * np.pi), rtol=1e-12)
+    np.testing.assert_allclose(s["zeta1"], c / (2 * np.sqrt(k * m)), rtol=1e-12)
+    np.testing.assert_allclose(s["meff1_kg"], m, rtol=1e-12)
+    np.testing.assert_allclose(s["max_static_deflection_m"], m * G / k, rtol=1e-12)
+
+
+def test_ga_settings_accept_one_generation():
+    assert GASettings.from_config({"pop_size": 2, "n_gen": 1, "seed": 0}).n_gen == 1
+
+
+def test_paper_fit_parameters_frame():
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    r = fit_paper(model, data, b, 60.0, GASettings(pop_size=8, n_gen=3, seed=1, polish=False))
+    df = r.parameters_frame()
+    assert list(df.columns) == ["parameter", "value"] and list(df["parameter"]) == model.param_names
+    np.testing.assert_array_equal(df["value"], r.theta)
+    assert r.total_mass_kg == 60.0 and r.theta[0] == pytest.approx(60.0, rel=1e-12)
+
+
+def test_bands_thin_the_draws_and_identifiable_columns(chain_ensemble):
+    model, data, b, e = chain_ensemble
+    step = max(1, len(e.draws) // 20)
+    bd = e.bands(F[:3], max_draws=20)
+    r = body_frf(model, e.draws[::step], F[:3])
+    np.testing.assert_allclose(bd["stht_q975"], np.quantile(r.stht, 0.975, axis=0), rtol=1e-12)
+    idf = e.identifiable()
+    assert list(idf.columns) == ["quantity", "kind", "q025", "q500", "q975", "posterior_width_ln", "prior_width_ln",
+                                 "ratio", "n_posterior", "n_prior", "pinned"]
+    assert (idf["pinned"] == (idf["ratio"] <= 0.5)).all()
+    c = 1.0 - float(np.median(idf["ratio"]))            # a threshold inside the spread of the ratios
+    pin = e.identifiable(contraction=c)
+    assert (pin["pinned"] == (pin["ratio"] <= 1.0 - c)).all() and not pin["pinned"].all()
+
+
+# ----------------------------------------------------------------- constrained converged fit
+@pytest.fixture   # per test: mutmut runs only the tests that call the mutated code themselves
+def constrained_fit():
+    """The static-deflection limit 8 mm cuts the unconstrained optimum (sag m g / k = 11.8 mm at 5e4 N/m)."""
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pc = PhysicalConstraints(max_static_deflection_m=0.008, min_damping_ratio_above_band=None)
+    fit = fit_converged(model, data, b, 60.0, ConvergedSettings(seed=4, **TINY), pc)
+    return model, data, b, pc, fit
+
+
+def test_constrained_optima_are_feasible_and_no_worse_than_the_feasible_grid(constrained_fit):
+    model, data, b, pc, fit = constrained_fit
+    k_min = 60.0 * G / 0.008
+    assert check_physical(model, fit.theta, pc)["ok"].all()
+    for i in range(3):
+        assert check_physical(model, fit.theta_star[i], pc)["ok"].all()
+    k = np.geomspace(k_min, 2.5e5, 120)
+    c = np.geomspace(2e2, 8e3, 120)
+    K, C = np.meshgrid(k, c)
+    grid = np.column_stack([np.full(K.size, 60.0), K.ravel(), C.ravel()])
+    J = objectives(model, grid, data)
+    for i in range(3):
+        assert fit.J_star[i] <= J[:, i].min() * (1 + 1e-6), i
+    # the limit is active at the J1 optimum of the data (the unconstrained k is lower)
+    assert fit.theta_star[0][1] == pytest.approx(k_min, rel=1e-3)
+    s = fit.summary()["physical_constraints"]
+    assert s == {"max_static_deflection_m": 0.008, "band_max_hz": 20.0, "min_damping_ratio_above_band": None,
+                 "min_damping_ratio_in_band": None, "mass_ranges_kg": {}}
+    for key in ("J1", "J2", "J3", "eq15"):
+        th, val, feas = fit.endpoints[key]
+        np.testing.assert_array_equal(feas, np.array([check_physical(model, t, pc)["ok"].all() for t in th]))
+
+
+def test_constrained_ensemble_stays_feasible(constrained_fit):
+    model, data, b, pc, fit = constrained_fit
+    chain = _chain()
+    cdata = _data(chain, chain.defaults)
+    cb = Bounds.from_config(chain, BOUNDS_CFG)
+    # sags 7.4 mm (k1) and 8.58 mm (k2): the 8.6 mm limit runs right past the data's best fit
+    cpc = PhysicalConstraints(max_static_deflection_m=0.0086, min_damping_ratio_above_band=None)
+    assert check_physical(chain, chain.defaults, cpc)["ok"].all()
+    e = ensemble(chain, cdata, cb, 60.0, chain.defaults, EnsembleSettings(**ENS), cpc)
+    ok = np.array([check_physical(chain, t, cpc)["ok"].all() for t in e.draws[::10]])
+    assert ok.all()
+
+
+def test_residual_vector_is_normalised_by_the_rms_of_the_data():
+    model = _sdof()
+    data = _data(model, model.defaults)
+    th = model.defaults * np.array([1.0, 1.1, 0.9])
+    r = body_frf(model, th, F).magnitudes()
+    want = np.concatenate([(r[k][0] - data.values[k]) / np.sqrt(np.mean(data.values[k] ** 2))
+                           for k in ("stht", "dpmi", "apm")])
+    np.testing.assert_allclose(residual_vector(model, th, data), want, rtol=1e-12)
+
+
+def test_merit_objectives_are_the_papers_sums_of_squares():
+    from seatvib.fit import ParamMap, _Merit, _Residuals
+
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    mer = _Merit(ParamMap(model, b, 60.0), _Residuals(model, data, "abs"), "J1")
+    th = model.defaults * np.array([[1.0, 1.0, 1.2, 0.9, 1.1, 1.0], [1.0, 1.0, 0.8, 1.1, 1.0, 0.7]])
+    np.testing.assert_allclose(mer.objectives(th), objectives(model, th, data), rtol=1e-10)
+
+
+def test_pareto_front_is_reproducible():
+    from seatvib.fit import pareto_front
+
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    a = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=3, seed=7)
+    c = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=3, seed=7)
+    np.testing.assert_array_equal(a[0], c[0])
+    np.testing.assert_array_equal(a[1], c[1])
+
+
+def test_pareto_front_starts_from_the_given_parameter_sets(sdof_fit):
+    """Known optima placed in the initial population: the front reaches each single-objective optimum
+    (NSGA-II keeps a non-dominated point, and nothing dominates a J_i optimum in J_i)."""
+    from seatvib.fit import pareto_front
+
+    model, data, b, fit = sdof_fit
+    _, J = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=2, seed=3, initial=fit.theta_star)
+    for i in range(3):
+        assert J[:, i].min() <= fit.J_star[i] * (1 + 1e-6), i
+
+
+
+def test_bounds_message_names_the_bad_parameters():
+    with pytest.raises(ValueError, match=r"^fit bounds: need 0 < lower < upper for \['k1', 'k2'\]$"):
+        Bounds.from_config(_chain(), {**BOUNDS_CFG, "stiffness_n_per_m": [0.0, 1e5]})
+    b = Bounds.from_config(_chain(), {**BOUNDS_CFG, "overrides": {"c2": [1.0, 2.0]}})
+    assert b.lower[5] == 1.0 and b.upper[5] == 2.0 and list(b.log) == [False, False, True, True, True, True]
+
+
+def _merit_setup(kind, scale):
+    from seatvib.fit import ParamMap, _Merit, _Residuals
+
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pm = ParamMap(model, b, 60.0)
+    J_star = np.array([0.5, 0.7, 0.9]) * objectives(model, model.defaults, data)[0]
+    mer = _Merit(pm, _Residuals(model, data, scale), kind, J_star=J_star if kind == "eq15" else None)
+    u = pm.to_u(model.defaults[None] * np.array([1.0, 1.0, 1.3, 0.8, 1.2, 0.9]))
+    return model, data, pm, mer, u, J_star
+
+
+@pytest.mark.parametrize("kind, scale", [("eq15", "abs"), ("loglik", "log"), ("J2", "abs")])
+def test_merit_value_is_its_definition_and_the_gradient_its_derivative(kind, scale):
+    model, data, pm, mer, u, J_star = _merit_setup(kind, scale)
+    f, g, _ = mer(u)
+    theta, _ = pm(u)
+    if kind == "eq15":
+        want = np.log(global_criterion(objectives(model, theta, data), J_star))
+    elif kind == "J2":
+        want = np.log(objectives(model, theta, data)[:, 1])
+    else:
+        r = body_frf(model, theta, F).magnitudes()
+        want = sum(0.5 * F.size * np.log(np.sum(np.log(r[k] / data.values[k]) ** 2, axis=1)) for k in data.values)
+    np.testing.assert_allclose(f, want, rtol=1e-9)
+    h = 1e-6
+    for q in range(u.shape[1]):
+        up, dn = u.copy(), u.copy()
+        up[0, q] += h
+        dn[0, q] -= h
+        fd = (mer(up)[0] - mer(dn)[0]) / (2 * h)
+        assert g[0, q] == pytest.approx(fd[0], rel=1e-5, abs=1e-7), q
+
+
+def test_numpy_terms_are_the_sums_of_squared_residuals():
+    from seatvib.fit import ParamMap, _Residuals
+
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pm = ParamMap(model, b, 60.0)
+    res = _Residuals(model, data, "abs")
+    u = pm.to_u(model.defaults[None] * np.array([[1.0, 1.0, 1.3, 0.8, 1.2, 0.9]]))
+    theta, Jt, _, _ = pm.full(u)
+    t = res.terms(theta, Jt, method="numpy")
+    r = res(theta)
+    for i, k in enumerate(("stht", "dpmi", "apm")):
+        np.testing.assert_array_equal(t[i][0], np.sum(r[k][0] ** 2, axis=1))
+        assert t[i][1].shape == (1, pm.U) and t[i][2].shape == (1, pm.U, pm.U) and t[i][3] == F.size
+
+
+def test_violations_without_rules_and_their_full_jacobian():
+    model = _chain()
+    off = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=None)
+    th = np.tile(model.defaults, (2, 1))
+    c, dc = off.violations(model, th, jac=True)
+    assert c.shape == (2, 0) and dc.shape == (2, 0, 6) and c.dtype == np.float64
+    assert off.violations(model, th).shape == (2, 0)
+    # a mode rule that is not violated: all_jac still gives its derivative (central differences). Only the
+    # roots with -1 < c < 0 are compared: for c < -1 (zeta > 2 zeta_min) the code returns a zero
+    # derivative (it takes c <= -1 for "no rule"; see the report)
+    pc = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=None,
+                             min_damping_ratio_in_band=0.2)
+    th0 = model.defaults[None]
+    c0, d0 = pc.violations(model, th0, jac=True, all_jac=True)
+    near = (c0[0] < 0) & (c0[0] > -1)
+    assert np.all(c0 < 0) and near.any()
+    for p in range(6):
+        up, dn = th0.copy(), th0.copy()
+        h = 1e-6 * th0[0, p]
+        up[0, p] += h
+        dn[0, p] -= h
+        fd = (pc.violations(model, up) - pc.violations(model, dn)) / (2 * h)
+        np.testing.assert_allclose(d0[0, near, p], fd[0, near], rtol=1e-4, atol=1e-9)
+    assert np.any(d0[0, near] != 0)
+
+
+# ----------------------------------------------------------------- third pass (after a fresh sample)
+def test_read_measured_near_miss_fit_minimum_and_exact_count(tmp_path):
+    p = _csv(tmp_path, "frequency_hz,STHT\n1,1\n2,1\n")
+    with pytest.raises(DataError) as e:
+        read_measured(p)
+    assert str(e.value) == (f"{p}: column 'STHT' is not a known column; did you mean 'stht'? (known: frequency_hz, "
+                            f"stht, dpmi_n_s_per_m, apm_kg, the short names dpmi, apm, and <column>_sd)")
+    p = _csv(tmp_path, "frequency_hz,stht\n1,1\n2,1\n")
+    with pytest.raises(DataError, match=r"the fit needs at least 20, i.e. at least 20 rows with these responses \(the "
+                                        r"fit of a 20-parameter model has 19 free parameters \(the total mass is fixed\)"):
+        read_measured(p, use="fit", n_params=20)
+    rows = "".join(f"{f},1.0\n" for f in range(1, 9))
+    assert read_measured(_csv(tmp_path, "frequency_hz,stht\n" + rows), use="discover").freq_hz.size == 8  # 8 = 8
+
+
+def test_ensemble_csv_checks(tmp_path):
+    model = _chain()
+    p = _csv(tmp_path, "m1,m2,k1,k2,c1\n1,2,3,4,5\n")
+    with pytest.raises(DataError, match=r"ensemble CSV lacks parameter columns \['c2'\]$"):
+        read_ensemble_csv(model, p)
+    p = _csv(tmp_path, "m1,m2,k1,k2,c1,c2\n1,2,3,4,5,-6\n")
+    with pytest.raises(DataError, match=r": every parameter value must be positive and finite$"):
+        read_ensemble_csv(model, p)
+
+
+def test_converged_fit_needs_a_response():
+    model = _sdof()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    with pytest.raises(ValueError, match=r"^empty: no response to fit$"):
+        fit_converged(model, MeasuredData(F, {}, {}, "empty"), b, 60.0, ConvergedSettings(seed=1, **TINY))
+
+
+def test_is_physical_checks_bounds_rules_and_ranges():
+    model = _chain()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pc = PhysicalConstraints(max_static_deflection_m=0.05, min_damping_ratio_above_band=None,
+                             min_damping_ratio_in_band=0.2, mass_ranges_kg={"m1": (10.0, 40.0)})
+    ok = model.defaults
+    at_upper = ok.copy()
+    at_upper[4] = b.upper[4]                                   # c1 on its upper bound: still inside
+    out_of_bounds = ok.copy()
+    out_of_bounds[5] = 5.0                                     # c2 below its 10 N s/m bound
+    weak = ok.copy()
+    weak[4:] = [150.0, 60.0]                                   # lightly damped modes in the band
+    heavy_m1 = ok.copy()
+    heavy_m1[:2] = [45.0, 15.0]                                # m1 outside its 10-40 kg range
+    got = np.array([bool(x) for x in
+                    np.vstack([is_physical(model, t, pc, b) for t in (ok, at_upper, out_of_bounds, weak, heavy_m1)])])
+    want = [check_physical(model, t, pc)["ok"].all() and bool(np.all((t >= b.lower) & (t <= b.upper)))
+            for t in (ok, at_upper, out_of_bounds, weak, heavy_m1)]
+    assert list(got) == want == [True, True, False, False, False]
+    np.testing.assert_array_equal(is_physical(model, np.vstack([ok, weak]), pc), [True, False])
+
+
+def test_parameter_map_and_mass_ranges_reject_what_cannot_be_met():
+    from seatvib.fit import ParamMap
+
+    model = _chain()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    with pytest.raises(ValueError, match=r"^total mass 500.0 kg cannot be reached within mass bounds \[2, 400\] kg$"):
+        ParamMap(model, b, 500.0)
+    with pytest.raises(ValueError, match=r"^total mass 1.0 kg cannot be reached"):
+        ParamMap(model, b, 1.0)
+    pc = PhysicalConstraints(mass_ranges_kg={"m1": (10.0, 40.0)})
+    nb = pc.apply_to_bounds(model, b)
+    assert (nb.lower[0], nb.upper[0]) == (10.0, 40.0) and (nb.lower[1], nb.upper[1]) == (1.0, 200.0)
+    with pytest.raises(ValueError, match=r"^fit.physical.mass_fraction_ranges.k1: k1 is not a mass of model 'chain'$"):
+        PhysicalConstraints(mass_ranges_kg={"k1": (1.0, 2.0)}).apply_to_bounds(model, b)
+
+
+def test_physical_constraints_defaults_and_mass_fraction_ranges():
+    pc = PhysicalConstraints.from_config({"mass_fraction_ranges": {"m1": {"range": [0.2, 0.4]}}}, 60.0)
+    assert pc.max_static_deflection_m == 0.05 and pc.band_max_hz == 20.0
+    assert pc.min_damping_ratio_above_band == 0.2 and pc.min_damping_ratio_in_band is None
+    assert pc.mass_ranges_kg == {"m1": (0.2 * 60.0, 0.4 * 60.0)}
+    with pytest.raises(ValueError, match=r"^fit.physical.mass_fraction_ranges.m1: expected \[lo, hi\] with "
+                                         r"0 < lo < hi < 1, got \[0.3, 0.3\]$"):
+        PhysicalConstraints.from_config({"mass_fraction_ranges": {"m1": [0.3, 0.3]}}, 60.0)
+
+
+def test_paper_fit_history_front_order_and_condition_number():
+    from seatvib.fit import ParamMap, _Residuals, pareto_front
+
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    r = fit_paper(model, data, b, 60.0, GASettings(pop_size=8, n_gen=3, seed=1, polish=False))
+    assert set(r.history) == {"J1*", "J2*", "J3*", "J"} and all(len(v) == 3 for v in r.history.values())
+    _, J = pareto_front(model, data, b, 60.0, pop_size=8, n_gen=2, seed=3)
+    assert np.all(np.diff(J[:, 0]) >= 0)                      # sorted by J1
+    df = identifiability(model, model.defaults, data, b, 60.0)
+    h = 1e-4
+    cols = []
+    for i in (1, 2):
+        d = np.zeros(3)
+        d[i] = h * model.defaults[i]
+        cols.append((residual_vector(model, model.defaults + d, data)
+                     - residual_vector(model, model.defaults - d, data)) / (2 * h))
+    sv = np.linalg.svd(np.column_stack(cols), compute_uv=False)
+    assert df.attrs["jacobian_condition_number"] == pytest.approx(sv[0] / sv[-1], rel=1e-6)
+    res = _Residuals(model, data)                              # default scale: model - data
+    rb = body_frf(model, model.defaults, F).magnitudes()
+    np.testing.assert_allclose(res(model.defaults[None])["stht"][0][0], rb["stht"][0] - data.values["stht"], rtol=1e-9,
+                               atol=1e-15)
+    assert ParamMap(model, b, 60.0).U == 2
+
+
+def test_body_summary_seat_sums_per_row():
+    model = _chain()
+    th = np.vstack([model.defaults, model.defaults * np.array([1, 1, 2.0, 1, 3.0, 1])])
+    s = body_summary(model, th)
+    np.testing.assert_allclose(s["seat_stiffness_n_per_m"], [8e4, 16e4])
+    np.testing.assert_allclose(s["seat_damping_n_s_per_m"], [1.5e3, 4.5e3])
