@@ -300,10 +300,11 @@ def main(argv=None) -> int:
         quiet = ["-q", "rules"]
 
         lines += ["# Whole-workflow throughput: clean rebuild, one more scenario, sweeps", "",
-                  f"Machine at the start: {load_note(args.load_start)}.", "",
-                  f"Sides: *new* = this tree (HEAD {head[:10]}{', with uncommitted changes' if dirty else ''}); "
-                  f"*base* = `git archive {base_rev[:10]}` (the code before the ride chunks, its own config and "
-                  f"sweep generator). `snakemake -c{cores}`; BLAS one thread per job. "
+                  "Machine and load: at the end of this file.", "",
+                  f"Sides: *new* = this tree (HEAD {head[:10]}{', with uncommitted changes' if dirty else ''})"
+                  + (f"; *base* = `git archive {base_rev[:10]}` (the code before the ride chunks, its own config and "
+                     f"sweep generator)" if "base" in sides else " only (`--no-base`)")
+                  + f". `snakemake -c{cores}`; BLAS one thread per job. "
                   + ("**Smoke run**: reduced config and targets, tiny sweeps - not a measurement." if smoke else ""),
                   ""]
 
@@ -545,7 +546,7 @@ def main(argv=None) -> int:
     finally:
         if args.keep is None:
             shutil.rmtree(tmp, ignore_errors=True)
-    lines += ["", f"Machine at the end: {load_note(args.load_start)}."] + ([""] + notes if notes else [])
+    lines += ["", f"Machine: {load_note(args.load_start)}."] + ([""] + notes if notes else [])
     if heads:
         lines += ["", "\n\n".join(heads)]
     write_result("bench_rebuild", "\n".join(lines) + "\n", args)
@@ -637,7 +638,7 @@ def study_estimate(rows, n_rides: int, n_scenarios: int = 100_000, job_startup_s
             f"on one core; at the profile's `jobs: {prof.get('jobs')}` at once, about "
             f"{math.ceil(cluster_jobs / int(prof.get('jobs', 1))) * chunk_min:.0f} min of wall time in "
             f"{math.ceil(cluster_jobs / int(prof.get('jobs', 1)))} waves if the cluster grants them (each cluster job asks "
-            f"for {group} cores). Storage: {size / 1e6:.2f} MB of records and tables per ride, "
+            f"for {group} CPUs). Storage: {size / 1e6:.2f} MB of records and tables per ride, "
             f"**{storage_gb:.0f} GB** (`results/sims/`, `results/roads/`; delete them after the tables are made, "
             f"or lower `vehicle.fs_out_hz`: the records grow with duration × output rate). Not measured here: "
             f"Snakemake's DAG of {n_scenarios:,} scenarios on the login node (measured up to 1000 "

@@ -149,8 +149,8 @@ def wan_fits(wan_model, boileau):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 9 item 1 not met yet at this budget: J1* of the three seeds spread "
-                   "1.6 % (5.23e-4 to 5.31e-4, distinct SLSQP-converged minima); J2* agree to 1e-9, J3* within 0.8 %")
+@pytest.mark.xfail(strict=True, reason="at this reduced budget (8 chains in 4 islands, 8 rounds) the three seeds "
+                   "do not agree within 1 %; the issue's test at the full budget is results/tables/fit_convergence.csv")
 def test_seeds_agree_within_one_percent(wan_fits):
     """The issue's convergence test at a reduced size: J1*, J2*, J3* and Eq 15 agree within 1 %."""
     _, _, fits = wan_fits
@@ -194,3 +194,38 @@ def test_ensemble_draws_are_feasible_and_round_trip(wan_fits, wan_model, boileau
     assert (bands.stht_q025 <= bands.stht_q975).all() and "T_m1_q500" in bands
     idf = e.identifiable()
     assert {"parameter", "combination"} == set(idf.kind) and idf.ratio.notna().any()
+
+
+# ----------------------------------------------------------------- the committed six-seed fits (issue 9 item 1)
+def _committed_spread(root, bounds: str):
+    import pandas as pd
+
+    df = pd.read_csv(root / "results/tables/fit_convergence.csv", dtype={"seed": str})
+    rows = df[(df["bounds"] == bounds) & (df["seed"] != "max/min")]
+    cols = ["J1_star_stht", "J2_star_dpmi_n2_s2_per_m2", "J3_star_apm_kg2", "criterion_eq15"]
+    v = rows[cols].to_numpy(float)
+    return len(rows), v.max(axis=0) / v.min(axis=0)
+
+
+def test_committed_physical_fit_j1_j2_eq15_converged_over_six_seeds(root):
+    """The body every ride uses: six independent seeds of the physical fit give J1*, J2* and Eq 15
+    within 1 % (the committed table, which CI rebuilds from clean and diffs)."""
+    n, spread = _committed_spread(root, "physical")
+    assert n == 6
+    assert np.all(spread[[0, 1, 3]] <= 1.01), spread
+
+
+@pytest.mark.xfail(strict=True, reason="issue 9 item 1: J3* of one physical seed (6) ends in a basin 3.7 % above "
+                   "the other five (60.57 against 58.40 kg^2)")
+def test_committed_physical_fit_j3_converged_over_six_seeds(root):
+    n, spread = _committed_spread(root, "physical")
+    assert n == 6
+    assert spread[2] <= 1.01, spread
+
+
+@pytest.mark.xfail(strict=True, reason="on the paper's bounds alone the seeds still end in different basins "
+                   "(J2*: a lightly damped 20 Hz spike solution in some seeds, not in others)")
+def test_committed_paper_bounds_fit_converged_over_six_seeds(root):
+    n, spread = _committed_spread(root, "paper")
+    assert n == 6
+    assert np.all(spread <= 1.01), spread

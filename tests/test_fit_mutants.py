@@ -107,9 +107,18 @@ def test_converged_fit_is_reproducible_and_fits_only_the_given_responses():
 
 
 # ----------------------------------------------------------------- ensemble
-# (a two-mass chain: the ensemble of a one-mass body fails, see the report -- _Posterior indexes with an
-# empty float array when no mass is free)
 ENS = dict(n_walkers=12, n_burn=30, n_steps=60, thin=3, seed=2, n_prior=300, map_iter=60)
+
+
+def test_ensemble_of_a_one_mass_body_keeps_its_mass_and_samples_k_and_c():
+    """No mass is free (the one mass is the total): the draws vary k and c only (this used to fail
+    with an IndexError: the free-mass index array was empty and of float dtype)."""
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    e = ensemble(model, data, b, 60.0, model.defaults, EnsembleSettings(**ENS))
+    np.testing.assert_allclose(e.draws[:, 0], 60.0, rtol=0, atol=1e-9)
+    assert np.all(np.isfinite(e.log_prob)) and np.std(e.draws[:, 1]) > 0 and np.std(e.draws[:, 2]) > 0
 
 
 def _chain():

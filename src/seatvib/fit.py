@@ -1649,7 +1649,7 @@ class _Posterior:
         self.n = n = model.n_dof
         # the mass with the widest range is the one eliminated by the sum (best acceptance)
         self.j = int(np.argmax(bounds.upper[:n] - bounds.lower[:n]))
-        self.free = np.array([i for i in range(n) if i != self.j])
+        self.free = np.array([i for i in range(n) if i != self.j], dtype=int)
         self.x_lo = np.concatenate([bounds.lower[self.free], np.log(bounds.lower[n:])])
         self.x_hi = np.concatenate([bounds.upper[self.free], np.log(bounds.upper[n:])])
 
