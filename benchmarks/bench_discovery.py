@@ -127,18 +127,18 @@ def main() -> str:
     if lnb_rows:
         lines += ["", "| case | candidate | ln B Laplace | ln B nested sampling |", "|---|---|---|---|", *lnb_rows]
     lines += ["", "## Hidden-effect batch (`results/discovery/confusion.csv`)", ""]
-    bench = sorted(Path(args.workflow_benchmarks).glob("discovery_*.tsv"))
+    bench = sorted(args.workflow_benchmarks.glob("discovery_*.tsv"))
     if bench and not args.smoke:
         jobs = []
         for p in bench:
             t = pd.read_csv(p, sep="\t").iloc[-1]
-            jobs.append((p.stem.replace("discovery_", ""), float(t["s"]), float(t["cpu_time"]), float(t["mean_load"])))
+            jobs.append((p.stem.replace("discovery_", ""), float(t["s"]), float(t["cpu_time"])))
         batch = [j for j in jobs if j[0].startswith("batch_")]
         lines += ["Per-job time from the workflow's Snakemake benchmarks of a finished build (`batch_<mode>`: the "
                   "hidden-effect batch, one job per mode; `run_<case>`: the example discoveries of the report). "
                   "Wall time is inflated when the machine is shared (other jobs of the build run beside it); "
                   "CPU time is the job's own work.", "",
-                  "| job | wall (s) | CPU (s) |", "|---|---|---|"] + [f"| {j} | {w:.1f} | {c:.1f} |" for j, w, c, _ in jobs]
+                  "| job | wall (s) | CPU (s) |", "|---|---|---|"] + [f"| {j} | {w:.1f} | {c:.1f} |" for j, w, c in jobs]
         wb, cb = sum(j[1] for j in batch), sum(j[2] for j in batch)
         wa, ca = sum(j[1] for j in jobs), sum(j[2] for j in jobs)
         lines += ["", f"The batch ({len(batch)} jobs): {wb:.0f} s of job wall time, {cb:.0f} s of CPU time; with the "

@@ -60,7 +60,6 @@ PAPER_PEAKS_HZ = {"stht": 5.0, "dpmi": 5.5, "wan_dpmi": 7.0}
 #: Hz, the paper's bands of the maximum transmitted accelerations per road (section 6: C and D at
 #: 5-10 Hz, G under 5 Hz); (low, high, as printed)
 PAPER_RIDE_BANDS_HZ = {"C": (5.0, 10.0, "at 5–10 Hz"), "D": (5.0, 10.0, "at 5–10 Hz"), "G": (0.0, 5.0, "under 5 Hz")}
-#: Hz, the abstract's "the human body is more sensitive to vibration with frequencies under 30 Hz"
 
 _J = ("J1_stht", "J2_dpmi_n2_s2_per_m2", "J3_apm_kg2")
 _J_STAR = ("J1_star_stht", "J2_star_dpmi_n2_s2_per_m2", "J3_star_apm_kg2", "criterion_eq15")
