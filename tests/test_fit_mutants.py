@@ -537,23 +537,27 @@ def test_violations_without_rules_and_their_full_jacobian():
     c, dc = off.violations(model, th, jac=True)
     assert c.shape == (2, 0) and dc.shape == (2, 0, 6) and c.dtype == np.float64
     assert off.violations(model, th).shape == (2, 0)
-    # a mode rule that is not violated: all_jac still gives its derivative (central differences). Only the
-    # roots with -1 < c < 0 are compared: for c < -1 (zeta > 2 zeta_min) the code returns a zero
-    # derivative (it takes c <= -1 for "no rule"; see the report)
+    # a mode rule that is not violated: all_jac still gives its derivative (central differences), also
+    # for a root damped more than twice its limit (c < -1, which once got a zero derivative)
     pc = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=None,
                              min_damping_ratio_in_band=0.2)
     th0 = model.defaults[None]
     c0, d0 = pc.violations(model, th0, jac=True, all_jac=True)
-    near = (c0[0] < 0) & (c0[0] > -1)
-    assert np.all(c0 < 0) and near.any()
-    for p in range(6):
-        up, dn = th0.copy(), th0.copy()
-        h = 1e-6 * th0[0, p]
-        up[0, p] += h
-        dn[0, p] -= h
-        fd = (pc.violations(model, up) - pc.violations(model, dn)) / (2 * h)
-        np.testing.assert_allclose(d0[0, near, p], fd[0, near], rtol=1e-4, atol=1e-9)
-    assert np.any(d0[0, near] != 0)
+    assert np.all(c0 < 0)
+    for zmin in (0.2, 0.05):   # 0.05: every root of the chain is damped more than twice the limit
+        pc = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=None,
+                                 min_damping_ratio_in_band=zmin)
+        c0, d0 = pc.violations(model, th0, jac=True, all_jac=True)
+        ruled = c0[0] > -1 if zmin == 0.2 else c0[0] < -1
+        assert ruled.any()
+        for p in range(6):
+            up, dn = th0.copy(), th0.copy()
+            h = 1e-6 * th0[0, p]
+            up[0, p] += h
+            dn[0, p] -= h
+            fd = (pc.violations(model, up) - pc.violations(model, dn)) / (2 * h)
+            np.testing.assert_allclose(d0[0, ruled, p], fd[0, ruled], rtol=1e-4, atol=1e-9)
+        assert np.any(d0[0, ruled] != 0)
 
 
 # ----------------------------------------------------------------- third pass (after a fresh sample)
@@ -669,3 +673,13 @@ def test_body_summary_seat_sums_per_row():
     s = body_summary(model, th)
     np.testing.assert_allclose(s["seat_stiffness_n_per_m"], [8e4, 16e4])
     np.testing.assert_allclose(s["seat_damping_n_s_per_m"], [1.5e3, 4.5e3])
+
+
+def test_distinct_best_counts_basins_and_takes_none_for_zero():
+    from seatvib.fit import _distinct_best
+    f = np.log(np.array([3.0, 1.0, 1.0005, 2.0, np.inf, 1.5]))
+    # 1.0 and 1.0005 are one basin (within 1e-3 in ln); the infinite merit is never chosen
+    np.testing.assert_array_equal(_distinct_best(f, 3), [1, 5, 3])
+    np.testing.assert_array_equal(_distinct_best(f, 10), [1, 5, 3, 0])
+    # k = 0 (config slsqp_top: 0) chooses nothing; it once chose every basin
+    assert _distinct_best(f, 0).size == 0 and _distinct_best(f, 0).dtype == int

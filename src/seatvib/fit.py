@@ -806,17 +806,17 @@ class PhysicalConstraints:
                 zmin = np.where(above, np.nan if za is None else za, np.nan if zb is None else zb)
                 ruled = osc & np.isfinite(zmin)
                 zmin = np.where(ruled, zmin, 1.0)
-                return np.where(ruled, (zmin - zeta) / zmin + margin, -1.0), zmin
+                return np.where(ruled, (zmin - zeta) / zmin + margin, -1.0), zmin, ruled
 
             # eigenvalues of every body; eigenvectors (for derivatives) only of the bodies with
             # an active rule, which are few
-            c, zmin = rule(eigen(model, theta, vectors=False))
+            c, zmin, _ = rule(eigen(model, theta, vectors=False))
             if jac:
                 dc = np.zeros(c.shape + (P,))
                 rows = np.arange(S) if all_jac else np.flatnonzero(np.any(c > 0, axis=1))
                 if rows.size:
                     e = eigen(model, theta[rows])
-                    cr, zr = rule(e)
+                    cr, zr, rr = rule(e)
                     c[rows], zmin[rows] = cr, zr
                     sa, ra = np.nonzero(cr > -np.inf) if all_jac else np.nonzero(cr > 0)
                     if sa.size:
@@ -826,8 +826,9 @@ class PhysicalConstraints:
                         a = np.abs(lam)
                         da = (np.conj(lam) * dl).real / a
                         dzeta = -(dl.real * a - lam.real * da) / a**2
-                        ruled = cr[sa, ra] > -1.0 + 1e-12
-                        dc[rows[sa], ra] = np.where(ruled[:, None], -dzeta / zr[sa, ra][:, None], 0.0)
+                        # a root without a rule has c = -1 and no derivative; a ruled root damped
+                        # more than twice its limit also has c <= -1, and keeps its derivative
+                        dc[rows[sa], ra] = np.where(rr[sa, ra][:, None], -dzeta / zr[sa, ra][:, None], 0.0)
                 js.append(dc)
             cs.append(c)
         if not cs:
@@ -1271,6 +1272,8 @@ class SearchResult:
 def _distinct_best(merit: np.ndarray, k: int, tol: float = 1e-3) -> np.ndarray:
     """Indices of the ``k`` best entries whose merits differ pairwise by more than ``tol``
     (the merits are logarithms: a relative tolerance). Ties are one basin."""
+    if k <= 0:
+        return np.zeros(0, dtype=int)
     order = np.argsort(merit, kind="stable")
     chosen = []
     last = -np.inf
