@@ -120,6 +120,18 @@ def test_bad_options_are_refused_naming_the_option(kw, key):
         audit(_data([0.5, 1.0], stht=[1.0, 1.0], apm=[60.0, 60.0]), **kw)
 
 
+@pytest.mark.parametrize("kw, message", [
+    ({"rel_tol": 0.0}, "rel_tol: expected a positive finite number, got 0.0"),
+    ({"low_freq_hz": -1.0}, "low_freq_hz: expected a positive finite number in Hz, got -1.0"),
+    ({"supported_mass_kg": float("inf")}, "supported_mass_kg: expected a positive finite number in kg, got inf"),
+])
+def test_bad_option_messages_give_the_unit_of_the_option(kw, message):
+    # the whole message: a frequency limit is asked for in Hz, a supported mass in kg, a tolerance bare
+    with pytest.raises(ValueError) as e:
+        audit(_data([0.5, 1.0], stht=[1.0, 1.0], apm=[60.0, 60.0]), **kw)
+    assert str(e.value) == message
+
+
 def test_summary_lists_the_flagged_points_only():
     f = [0.5, 1.0, 2.0]
     df = audit(_data(f, stht=[1.0, 1.3, 1.0], dpmi=[2 * np.pi * 0.5 * 60, 2 * np.pi * 60, 2 * np.pi * 2 * 48],
