@@ -1209,3 +1209,67 @@ equivalents:
   mutated: theta = np.asarray(theta, dtype=None)
   reason: np.where(self.log, np.log10(theta), theta) with the float log10 branch returns float64 for integer input too, with
     the same values.
+
+# --- full runs: audit, frf, effects
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_23
+  original: keep = lam.imag > -1e-9 * np.abs(lam)
+  mutated: keep = lam.imag >= -1e-9 * np.abs(lam)
+  reason: 'the two differ only for a root with Im lambda = -1e-9 |lambda| exactly. Real roots come from LAPACK with Im exactly
+    +0.0, so this needs lambda = 0 or a complex pair with damping ratio within 5e-19 of 1 (1.0 in double precision; a scan of
+    20 000 near-critical one-mass bodies gave no pair with 0 < |Im| <= 1e-9 |lambda|). lambda = 0 needs a singular K: on a body
+    whose every mass reaches the seat through springs (k > 0 is enforced per link) K is positive definite and no root is 0.
+    Caveat: model_from_dict accepts a mass with no link (exact zero roots, dropped here, kept as f = 0, zeta = NaN rows by the
+    mutant) and parts not linked to the seat (roots ~1e-15, kept by both); such bodies have no static equilibrium and should
+    be refused (reported to the coordinator).'
+
+- module: frf
+  function: natural_frequencies
+  mutant: seatvib.frf.x_natural_frequencies__mutmut_8
+  original: keep = lam.imag > -1e-9 * np.abs(lam)
+  mutated: keep = lam.imag >= -1e-9 * np.abs(lam)
+  reason: 'as modes (seatvib.frf.x_modes__mutmut_23): the two differ only for a root with Im lambda = -1e-9 |lambda| exactly,
+    i.e. lambda = 0 (a singular K, impossible when every mass reaches the seat through springs with k > 0) or a complex pair
+    with damping ratio within 5e-19 of 1 (not representable in double precision; LAPACK gives real roots Im = +0.0). Caveat as
+    for modes: model_from_dict accepts a mass with no link, whose exact zero roots tell them apart.'
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_45
+  original: real = abs(lam_r.imag) <= 1e-9 * abs(lam_r)
+  mutated: real = abs(lam_r.imag) < 1e-9 * abs(lam_r)
+  reason: 'differs only for |Im lambda| = 1e-9 |lambda| exactly among the kept roots. lambda = 0 is not kept (keep is False
+    for it); a nonzero real root has Im exactly +0.0 from LAPACK (0 < 1e-9 |lambda| holds for both); a complex pair with
+    |Im| = 1e-9 |lambda| needs a damping ratio within 5e-19 of 1, below double precision (none in a scan of 20 000
+    near-critical one-mass bodies).'
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_66
+  original: '"damped_frequency_hz": 0.0 if real else lam_r.imag / (2 * np.pi),'
+  mutated: '"damped_frequency_hz": 0.0 if (real) and False else lam_r.imag / (2 * np.pi),'
+  reason: 'for a root classed real (|Im| <= 1e-9 |lambda|) the mutant reports Im lambda / 2 pi instead of 0.0. LAPACK (dgeev)
+    returns every real eigenvalue with Im exactly +0.0, so this is 0.0 as well; a complex pair with 0 < |Im| <= 1e-9
+    |lambda| would need a damping ratio within 5e-19 of 1 (not representable; none in a scan of 20 000 near-critical
+    one-mass bodies).'
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_92
+  original: df = pd.DataFrame(rows).sort_values("natural_frequency_hz", kind="stable").reset_index(drop=True)
+  mutated: df = pd.DataFrame(rows).sort_values("natural_frequency_hz", kind=None).reset_index(drop=True)
+  reason: 'quicksort instead of a stable sort changes only the order of rows with bitwise-equal natural_frequency_hz, i.e.
+    exactly repeated roots (identical uncoupled segments). Their order is not defined by the original either: it is the order
+    eigen() returns, from LAPACK and an unstable np.argsort (ties keep no meaningful order, e.g. m14, m8, m12 ... for 17
+    identical segments), and the eigenvectors of a repeated root are any basis of its eigenspace. The rows arrive nearly
+    sorted (eigen sorts by |lambda| + 1e-9 Im), and NumPy''s quicksort left 2000 sorted arrays with ties in their order.'
+
+- module: frf
+  function: modes
+  mutant: seatvib.frf.x_modes__mutmut_94
+  original: df = pd.DataFrame(rows).sort_values("natural_frequency_hz", kind="stable").reset_index(drop=True)
+  mutated: df = pd.DataFrame(rows).sort_values("natural_frequency_hz", ).reset_index(drop=True)
+  reason: 'pandas'' default kind is quicksort: as seatvib.frf.x_modes__mutmut_92, only the order of rows with bitwise-equal
+    natural frequency (exactly repeated roots) can change, an order the original leaves to LAPACK and an unstable argsort in
+    eigen().'

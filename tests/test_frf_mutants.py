@@ -420,6 +420,21 @@ def test_modes_of_an_overdamped_mass_are_two_real_roots():
     assert list(df["dominant_energy_share"]) == [1.0, 1.0]
 
 
+@pytest.mark.parametrize("wn", [1e-6, 1e-3, 1.0, 1e3, 1e6])
+def test_modes_do_not_depend_on_the_time_scale(wn):
+    """The root tests are relative to |lambda|: scaling k by s^2 and c by s scales every root by s and
+    changes nothing else, so a one-mass body with zeta = 0.3 has one oscillatory mode at any wn (rad/s)."""
+    zeta = 0.3
+    model = _one_dof(1.0, wn**2, 2 * zeta * wn)
+    f, z = natural_frequencies(model, model.defaults)
+    assert f.shape == z.shape == (1, 1)
+    assert f[0, 0] == pytest.approx(wn / (2 * np.pi), rel=1e-9) and z[0, 0] == pytest.approx(zeta, rel=1e-9)
+    df = frf.modes(model, model.defaults)
+    assert list(df["kind"]) == ["oscillatory"] and list(df["mode"]) == [1]
+    assert df["natural_frequency_hz"][0] == pytest.approx(wn / (2 * np.pi), rel=1e-9)
+    assert df["damped_frequency_hz"][0] == pytest.approx(wn * np.sqrt(1 - zeta**2) / (2 * np.pi), rel=1e-9)
+
+
 def test_modes_wants_one_parameter_vector(paper_model):
     with pytest.raises(ValueError, match=r"^modes: theta must be one parameter vector \(P,\)$"):
         frf.modes(paper_model, np.tile(paper_model.defaults, (2, 1)))
