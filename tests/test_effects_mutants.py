@@ -291,3 +291,26 @@ def test_prior_coordinates_are_floats_and_keep_the_leading_shape():
     for shape in [(0,), (4, 0), (2, 3, 0)]:
         assert NONE.encode(np.zeros(shape)).shape == shape
         assert NONE.decode(np.zeros(shape)).shape == shape
+
+
+def test_map_hands_on_floats_for_integer_effect_vectors(paper_model):
+    """BoundEffect.map converts the effect vector to float: integer values give the float parameters."""
+    b = EFFECTS["frequency_dependent_damping"].bind(paper_model)
+    got, ref = b.map(paper_model.defaults, [1, 5]), b.map(paper_model.defaults, [1.0, 5.0])
+    assert got.damping_exponent.dtype == np.float64 and got.damping_ref_hz.dtype == np.float64
+    assert list(got.damping_exponent) == [1.0] and list(got.damping_ref_hz) == [5.0]
+    np.testing.assert_array_equal(got.theta, ref.theta)
+    b = EFFECTS["hysteretic_damping"].bind(paper_model)
+    eta = b.map(paper_model.defaults, [[0, 0], [0, 0]]).loss_factor
+    assert eta.dtype == np.float64 and eta.shape == (2, paper_model.n_links) and not eta.any()
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(
+    strict=True, reason="visceral_mode's extended model keeps placeholder values (m_v 1 kg added to the body, "
+    "k_v 3000 N/m, c_v 50 N s/m) instead of the mapped start values")) if n == "visceral_mode" else n
+    for n in EFFECTS])
+def test_extended_model_defaults_are_the_mapped_start(paper_model, name):
+    """The extended model's default vector is the base defaults mapped with the effect's start values."""
+    e = EFFECTS[name]
+    b = e.bind(paper_model)
+    np.testing.assert_allclose(b.model.defaults, b.map(paper_model.defaults, e.start).theta[0], rtol=1e-12)
