@@ -55,10 +55,10 @@ fit:
     hop_coords: 6          # coordinates perturbed per child
     hop_sigma: 0.5         # Gaussian kick in u (u spans [-pi/2, pi/2] per parameter)
     hop_temperature: 0.05  # on ln(merit): a child 5 % worse is taken with probability 1/e
-    hop_islands: 4         # the chains are dealt into this many islands that search independently
+    hop_islands: 8         # the chains are dealt into this many islands (5 chains each) that search independently
     hop_replace: 0.25      # each round the worst quarter of an island's chains restart from copies of its best quarter
     stall_rounds: 12       # an island this many rounds without improvement, > 1 % above the best, restarts afresh
-    hop_confirm: 4         # stop once this many islands (here: all) have each reached the best basin (within 1 %)
+    hop_confirm: 8         # stop once this many islands (here: all) have each reached the best basin (within 1 %)
     polish_top: 10         # best distinct end points run to convergence at the end
     polish_iter: 1500
     slsqp_top: 5           # ... of which the best are polished by SLSQP with the constraints held exactly
@@ -86,6 +86,12 @@ fit:
     # little modal mass to show in STHT and APM is just as invisible, and just as harmful to the
     # per-segment transmissibilities. 0.2, the same limit (estimated).
     min_damping_ratio_in_band: 0.2
+    # Weight of the penalty residuals w max(c, 0) with which the LM search feels the two rules
+    # above (c normalised; the end points are then polished by SLSQP with the rules held
+    # exactly, and only feasible ones count). Too stiff a penalty traps LM at an active limit:
+    # with 1e3 the physical J3 search of seed 6 ended 3.7 % above the basin 30 reaches
+    # (58.40 against 60.57 kg^2). Tuning, not physics.
+    penalty_weight: 30
     # Segment masses as fractions of fit.total_mass_kg (60.98 kg, what the seat carries: APM at
     # 0.5 Hz = 61.2 kg; the paper treats it as the body mass, Eq 16). Anatomical fractions of
     # body mass: de Leva (1996, J Biomech 29:1223, Table 4; female / male) and Dempster (1955,

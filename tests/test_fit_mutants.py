@@ -407,7 +407,7 @@ def test_constrained_optima_are_feasible_and_no_worse_than_the_feasible_grid(con
     assert fit.theta_star[0][1] == pytest.approx(k_min, rel=1e-3)
     s = fit.summary()["physical_constraints"]
     assert s == {"max_static_deflection_m": 0.008, "band_max_hz": 20.0, "min_damping_ratio_above_band": None,
-                 "min_damping_ratio_in_band": None, "mass_ranges_kg": {}}
+                 "min_damping_ratio_in_band": None, "penalty_weight": 30.0, "mass_ranges_kg": {}}
     for key in ("J1", "J2", "J3", "eq15"):
         th, val, feas = fit.endpoints[key]
         np.testing.assert_array_equal(feas, np.array([check_physical(model, t, pc)["ok"].all() for t in th]))
@@ -683,3 +683,12 @@ def test_distinct_best_counts_basins_and_takes_none_for_zero():
     np.testing.assert_array_equal(_distinct_best(f, 10), [1, 5, 3, 0])
     # k = 0 (config slsqp_top: 0) chooses nothing; it once chose every basin
     assert _distinct_best(f, 0).size == 0 and _distinct_best(f, 0).dtype == int
+
+
+def test_penalty_weight_from_config():
+    assert PhysicalConstraints.from_config({}, 60.0).penalty_weight == 30.0
+    assert PhysicalConstraints.from_config({"penalty_weight": 1e3}, 60.0).penalty_weight == 1e3
+    with pytest.raises(ValueError, match=r"^fit\.physical\.penalty_weight: must be a positive number, got null$"):
+        PhysicalConstraints.from_config({"penalty_weight": None}, 60.0)
+    with pytest.raises(ValueError, match=r"^fit\.physical\.penalty_weight: must be positive"):
+        PhysicalConstraints.from_config({"penalty_weight": 0}, 60.0)

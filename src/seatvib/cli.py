@@ -845,7 +845,7 @@ def _read_fit_data(path):
 FIT_METHODS = ("converged", "ga")
 #: Keys of a ``fit.physical`` block (:meth:`seatvib.fit.PhysicalConstraints.from_config`).
 PHYSICAL_KEYS = ("max_static_deflection_m", "band_max_hz", "min_damping_ratio_above_band", "min_damping_ratio_in_band",
-                 "mass_fraction_ranges", "g_m_per_s2")
+                 "mass_fraction_ranges", "g_m_per_s2", "penalty_weight")
 
 
 def _fit(model, data, bounds, total_mass_kg, method: str, settings, constraints=None, interval_steps: int = 0):

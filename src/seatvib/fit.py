@@ -34,7 +34,7 @@ Converged fit and uncertainty (issue 9):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -715,6 +715,13 @@ class PhysicalConstraints:
       is above ``band_max_hz`` (the highest measured frequency) must have at least this damping
       ratio: a mode the data cannot see may exist, but not as a sharp resonance that then
       dominates the responses outside the fitted band.
+    * ``penalty_weight``: weight w of the penalty residuals w max(c, 0) the LM search adds for
+      the constraints (c normalised: 1 = the limit exceeded by its own size). The end points are
+      then polished by SLSQP with the constraints held exactly, and only feasible ones count, so
+      w sets how the search moves, not what it accepts. A stiff penalty (1e3) traps LM at an
+      active limit: from 100 random starts the median J3 after 600 iterations was 558 with
+      w = 1e3 and 174 with w = 30, and the physical J3 search of seed 6 ended 3.7 % above the
+      best basin that w = 30 reaches.
     """
 
     max_static_deflection_m: float | None = 0.05
@@ -726,7 +733,7 @@ class PhysicalConstraints:
     # the solver aims this far inside every limit (relative), so its answer meets the limit
     # itself despite the finite penalty weight; the check uses the limit as stated
     margin: float = 1e-3
-    penalty_weight: float = 1e3
+    penalty_weight: float = 30.0
 
     @classmethod
     def from_config(cls, cfg: dict, total_mass: float, where: str = "fit.physical") -> "PhysicalConstraints":
@@ -751,10 +758,13 @@ class PhysicalConstraints:
                 raise ValueError(f"{where}.{key}: must be positive (or null to switch it off), got {v}")
             return v
 
+        pw = opt("penalty_weight", 30.0)
+        if pw is None:
+            raise ValueError(f"{where}.penalty_weight: must be a positive number, got null")
         return cls(max_static_deflection_m=opt("max_static_deflection_m", 0.05), mass_ranges_kg=ranges or None,
                    band_max_hz=opt("band_max_hz", 20.0), min_damping_ratio_above_band=opt("min_damping_ratio_above_band", 0.2),
                    min_damping_ratio_in_band=opt("min_damping_ratio_in_band", None),
-                   g=float(cfg.get("g_m_per_s2", G_STANDARD)))
+                   g=float(cfg.get("g_m_per_s2", G_STANDARD)), penalty_weight=pw)
 
     def apply_to_bounds(self, model: LumpedModel, bounds: Bounds) -> Bounds:
         """``bounds`` with the mass ranges intersected in (raises if a range and a bound do not overlap)."""
@@ -1230,9 +1240,9 @@ class ConvergedSettings:
     hop_temperature: float = 0.05
     stall_rounds: int = 12
     stall_tol: float = 1e-6
-    hop_confirm: int = 4
+    hop_confirm: int = 8
     hop_replace: float = 0.25
-    hop_islands: int = 4
+    hop_islands: int = 8
     polish_top: int = 10
     polish_iter: int = 1500
     slsqp_top: int = 5
@@ -1383,9 +1393,16 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     n_it += int(tr.n_iter.sum())
     Uc[top], Fc[top] = tr.u, tr.merit
     top = _distinct_best(Fc, st.slsqp_top)
-    for i in top:
+    if merit.constraints is not None and top.size:
+        th_top, _ = pm(Uc[top])
+        feasible = is_physical(pm.model, th_top, merit.constraints, pm.bounds)
+    else:
+        feasible = np.ones(top.size, dtype=bool)
+    for i, ok in zip(top, feasible):
         u_new, f_new = _slsqp_polish(merit, Uc[i])
-        if f_new < Fc[i]:
+        # a feasible polish replaces an infeasible end point even if its merit is higher: the
+        # penalised merit of a point just past a limit can be below every feasible merit
+        if f_new < Fc[i] or (np.isfinite(f_new) and not ok):
             Uc[i], Fc[i] = u_new, f_new
     return SearchResult(Uc, Fc, np.concatenate(O_all), rounds, n_it)
 
@@ -1498,6 +1515,7 @@ class ConvergedFit:
                 "band_max_hz": self.constraints.band_max_hz,
                 "min_damping_ratio_above_band": self.constraints.min_damping_ratio_above_band,
                 "min_damping_ratio_in_band": self.constraints.min_damping_ratio_in_band,
+                "penalty_weight": self.constraints.penalty_weight,
                 "mass_ranges_kg": {k: list(v) for k, v in (self.constraints.mass_ranges_kg or {}).items()}},
             "settings": {k: getattr(self.settings, k) for k in self.settings.__dataclass_fields__},
         }
@@ -1859,6 +1877,10 @@ def read_ensemble_csv(model: LumpedModel, path) -> np.ndarray:
     return th
 
 
+#: penalty weight of the ensemble's MAP search (see :func:`ensemble`)
+MAP_PENALTY_WEIGHT = 1e3
+
+
 def ensemble(model: LumpedModel, data: MeasuredData, bounds: Bounds, total_mass: float,
              start: np.ndarray, settings: EnsembleSettings | None = None,
              constraints: PhysicalConstraints | None = None) -> Ensemble:
@@ -1881,7 +1903,12 @@ def ensemble(model: LumpedModel, data: MeasuredData, bounds: Bounds, total_mass:
     rng = np.random.default_rng(st.seed)
     # posterior mode (MAP) by LM on the same log likelihood, from the start and a few neighbours
     pm = ParamMap(model, bounds, total_mass)
-    mer = _Merit(pm, _Residuals(model, data, "log", keys=st.responses), "loglik", constraints=constraints)
+    # the MAP search starts at a feasible body and must stay feasible: it keeps a stiff penalty
+    # (the log likelihood is nf/2 ln J per response, far steeper than the ln J_i of the search,
+    # against which fit.physical.penalty_weight is set)
+    stiff = None if constraints is None else replace(constraints, penalty_weight=max(constraints.penalty_weight,
+                                                                                      MAP_PENALTY_WEIGHT))
+    mer = _Merit(pm, _Residuals(model, data, "log", keys=st.responses), "loglik", constraints=stiff)
     u0 = pm.to_u(np.clip(np.atleast_2d(start), bounds.lower, bounds.upper))
     u0 = np.vstack([u0, u0[:1] + rng.normal(0, 0.05, size=(15, pm.U))])
     tr = lm_batched(mer, u0, max_iter=st.map_iter)

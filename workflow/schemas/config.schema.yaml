@@ -107,6 +107,7 @@ properties:
           min_damping_ratio_above_band: {oneOf: [{$ref: "#/$defs/positive"}, {type: "null"}]}
           min_damping_ratio_in_band: {oneOf: [{$ref: "#/$defs/positive"}, {type: "null"}]}
           g_m_per_s2: {$ref: "#/$defs/positive"}
+          penalty_weight: {$ref: "#/$defs/positive"}
           mass_fraction_ranges:
             type: object
             additionalProperties:
