@@ -217,3 +217,141 @@ def test_compiled_kernels_are_built_on_first_use(vp, monkeypatch):
     assert V._KERNEL is not None and V._FIR is not None
     b = V.simulate(vp, x, zl, zr, 10.0, 1.0, fs_out_hz=100.0, outputs=["seat_acc_m_s2"], engine="numpy")
     np.testing.assert_allclose(a["seat_acc_m_s2"], b["seat_acc_m_s2"], rtol=1e-7, atol=1e-9)
+
+
+# ----------------------------------------------------------------- third pass (seeded sample, seed 2)
+def test_breakpoints_must_be_strictly_increasing(vp):
+    with pytest.raises(ValueError, match=r"'bumpstop_breakpoints_m' must start at 0 and be strictly increasing"):
+        dataclasses.replace(vp, bumpstop_breakpoints_m=(0.0, 0.01, 0.01), bumpstop_stiffness_n_m=(1e5, 2e5, 3e5))
+
+
+def test_cg_at_the_front_axle_and_seat_on_the_track_line_are_refused(vp):
+    L = vp.wheelbase_m
+    with pytest.raises(ValueError) as e:
+        dataclasses.replace(vp, cg_to_front_axle_m=L)               # exactly the wheelbase: refused
+    assert str(e.value) == (f"VehicleParams({vp.name}): 'cg_to_front_axle_m' ({L} m) must be smaller than "
+                            f"'wheelbase_m' ({L} m)")
+    half = 0.5 * min(vp.track_front_m, vp.track_rear_m)
+    with pytest.raises(ValueError) as e:
+        dataclasses.replace(vp, seat_lateral_offset_m=half)
+    assert str(e.value) == (f"VehicleParams({vp.name}): 'seat_lateral_offset_m' ({half} m) must lie inside "
+                            "the half track")
+
+
+def test_occupant_messages():
+    with pytest.raises(ValueError) as e:
+        V.LinearOccupant(np.eye(2), np.eye(2), np.eye(2), np.zeros(2), np.ones(2))
+    assert str(e.value) == "LinearOccupant: 'b_k' must connect at least one DoF to the seat"
+    with pytest.raises(ValueError) as e:
+        V.RigidOccupant(-70.0)
+    assert str(e.value) == "RigidOccupant: 'mass_kg': expected a positive finite number in kg, got -70.0"
+
+
+def test_seat_suspension_value_message_names_the_unit():
+    cfg = {"stiffness_n_m": 7000.0, "damping_n_s_m": 450.0, "frame_mass_kg": 8.0, "stroke_m": -0.1}
+    with pytest.raises(ValueError) as e:
+        V.SeatSuspension.from_mapping(cfg, where="vehicle.seat_suspension")
+    assert str(e.value) == "vehicle.seat_suspension.stroke_m: expected a positive finite number in m, got -0.1"
+
+
+def test_load_vehicle_name_and_missing_parameters(tmp_path):
+    doc = yaml.safe_load(SANDERO.read_text(encoding="utf-8"))
+    assert V.load_vehicle(SANDERO).name == doc["name"]
+    del doc["name"]
+    p = tmp_path / "nameless_car.yaml"
+    p.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    assert V.load_vehicle(p).name == "nameless_car"                 # no name: the file's stem
+    q = tmp_path / "no_params.yaml"
+    q.write_text("name: car\n", encoding="utf-8")                    # a mapping without 'parameters'
+    with pytest.raises(ValueError, match=r"expected a mapping with a 'parameters' mapping$"):
+        V.load_vehicle(q)
+
+
+def test_free_functions_pass_the_seat_suspension_on(vp):
+    system = V.VehicleSystem(vp, None, SUSP)
+    assert V.state_names(vp, seat_suspension=SUSP) == system.state_names
+    assert "seat_frame_m" in V.state_names(vp, seat_suspension=SUSP)
+    assert V.output_names(vp, seat_suspension=SUSP) == system.output_names
+    lin = V.linearize(vp, seat_suspension=SUSP)
+    np.testing.assert_array_equal(lin.A, system.linearize().A)
+    f = np.array([0.5, 2.0, 8.0])
+    np.testing.assert_array_equal(V.track_frf(vp, f, 15.0, seat_suspension=SUSP),
+                                  system.frequency_response(f, speed_m_s=15.0))
+    g = lambda f: 1e-4 / (1.0 + f**2)  # noqa: E731
+    np.testing.assert_array_equal(V.seat_psd_linear(vp, f, 15.0, g, output="floor_acc_m_s2"),
+                                  V.VehicleSystem(vp).seat_psd(f, 15.0, g, output="floor_acc_m_s2"))
+
+
+def test_single_precision_frequencies_are_used_in_double(vp):
+    f32 = np.array([0.7, 1.3, 9.1], dtype=np.float32)
+    np.testing.assert_allclose(V.linear_frf(vp, f32), V.linear_frf(vp, f32.astype(float)), rtol=1e-13, atol=0)
+    g_t = V.temporal_road_psd(lambda n: 1e-5 * n ** -2.0, 13.7)
+    np.testing.assert_allclose(g_t(f32), g_t(f32.astype(float)), rtol=1e-13, atol=0)
+
+
+def test_control_system_carries_the_state_names(vp):
+    pytest.importorskip("control")
+    lin = V.linearize(vp)
+    assert list(lin.to_control().state_labels) == list(lin.state_names)
+
+
+def test_seat_frame_velocity_is_the_derivative_of_its_displacement(vp):
+    f = np.array([0.7, 3.0, 11.0])
+    system = V.VehicleSystem(vp, None, SUSP)
+    v = system.frequency_response(f, "seat_frame_vel_m_s")
+    d = system.frequency_response(f, "seat_frame_disp_m")
+    np.testing.assert_allclose(v, 2j * np.pi * f[:, None] * d, rtol=1e-9, atol=1e-14)
+
+
+def test_static_wheel_load_checks(vp):
+    """A wheel with no load is refused, one with a small positive load accepted; a heavy occupant closes
+    the jounce clearance."""
+    far = dataclasses.replace(vp, seat_behind_cg_m=6.0, jounce_clearance_front_m=1.0, jounce_clearance_rear_m=1.0)
+    with pytest.raises(ValueError, match=r"^static equilibrium: a wheel carries no load"):
+        V.VehicleSystem(far, V.RigidOccupant(1000.0))
+    # wheel loads are linear in the occupant mass: the mass leaving the lightest wheel 0.5 N
+    l0 = V.VehicleSystem(far, V.RigidOccupant(100.0)).static.tyre_preload_n
+    l1 = V.VehicleSystem(far, V.RigidOccupant(200.0)).static.tyre_preload_n
+    i = int(np.argmin(l1 - l0))
+    m = 100.0 + (0.5 - l0[i]) / ((l1[i] - l0[i]) / 100.0)
+    loads = V.VehicleSystem(far, V.RigidOccupant(m)).static.tyre_preload_n
+    assert 0.0 < loads.min() < 1.0
+    with pytest.raises(ValueError, match=r"^occupant: the occupant's weight closes the jounce clearance"):
+        V.VehicleSystem(vp, V.RigidOccupant(3000.0))
+
+
+def test_step_and_duration_messages_name_the_unit(vp):
+    x, zl, zr = _road()
+    with pytest.raises(ValueError, match=r"^dt_s: expected a positive time step in s, got -1$"):
+        V.simulate(vp, x, zl, zr, 10.0, 1.0, dt_s=-1, outputs=["seat_acc_m_s2"])
+    with pytest.raises(ValueError, match=r"^duration_s: expected a positive duration in s, got -1$"):
+        V.simulate(vp, x, zl, zr, 10.0, -1, outputs=["seat_acc_m_s2"])
+
+
+def test_road_array_messages_name_the_array():
+    ok = np.zeros(50)
+    x = np.linspace(0.0, 30.0, 50)
+    with pytest.raises(ValueError, match=r"^road_x_m: expected a 1-D array with at least 2 samples, got shape \(1,\)$"):
+        V._Road([0.0], ok, ok, 10.0, 1.0, 2.5)
+    with pytest.raises(ValueError, match=r"^z_left_m: expected a 1-D array with at least 2 samples, got shape \(1,\)$"):
+        V._Road(x, [0.0], ok, 10.0, 1.0, 2.5)
+
+
+def test_missing_signal_message(vp):
+    x, zl, zr = _road()
+    r = V.simulate(vp, x, zl, zr, 10.0, 1.0, fs_out_hz=100.0, outputs=["seat_acc_m_s2"])
+    with pytest.raises(KeyError) as e:
+        r["floor_acc_m_s2"]
+    assert e.value.args[0] == ("'floor_acc_m_s2' was not simulated; available: ['seat_acc_m_s2'] "
+                               "(ask for it with simulate(..., outputs=[...]))")
+
+
+def test_solve_ivp_uses_the_given_tolerances(vp):
+    """rtol / atol reach solve_ivp: a tight run is much closer to a fine ETD2 run than a loose one."""
+    x, zl, zr = _road()
+    kw = dict(fs_out_hz=100.0, outputs=["seat_acc_m_s2"], nonlinear=False)
+    ref = V.simulate(vp, x, zl, zr, 10.0, 0.5, dt_s=1e-4, **kw)["seat_acc_m_s2"]
+    loose = V.simulate(vp, x, zl, zr, 10.0, 0.5, integrator="RK45", rtol=1e-2, atol=1e-3, **kw)["seat_acc_m_s2"]
+    tight = V.simulate(vp, x, zl, zr, 10.0, 0.5, integrator="RK45", rtol=1e-8, atol=1e-11, **kw)["seat_acc_m_s2"]
+    err = lambda y: np.sqrt(np.mean((y - ref) ** 2)) / np.sqrt(np.mean(ref ** 2))  # noqa: E731
+    assert err(tight) < 0.1 * err(loose)
