@@ -510,3 +510,124 @@ def test_the_comma_hint_only_for_files_without_a_decimal_point(tmp_path):
     text = "".join(f"{0.25 * i:.2f},{0.001 * i:.3f}\n" for i in range(20)) + "5.00,20000.0\n"
     msg = _err(tmp_path, text)
     assert "outside the physical range" in msg and "decimal comma" not in msg
+
+
+# --- seeded sample (seed 2): the band edges, the harmonic synthesis, the coherent mixing ----------
+
+def test_band_edge_tolerance_is_inclusive():
+    """A line at exactly n_min (1 - 1e-12) is inside the band: the lower edge's tolerance is inclusive."""
+    n_points, dx = 1000, 0.1
+    line = 1.0 / (n_points * dx)                                  # the first FFT line, 0.01 cycles/m
+    n_min = line / (1 - 1e-12)
+    while n_min * (1 - 1e-12) != line:                            # the n_min whose tolerance edge is the line
+        n_min = np.nextafter(n_min, np.inf)
+    assert n_min > line
+    k, n = roads._band_lines(n_points, dx, n_min, 1.0)
+    assert k[0] == 1 and n[0] == line
+
+
+def _periodogram(z):
+    return np.abs(np.fft.rfft(z)) ** 2
+
+
+def test_harmonic_profile_has_no_line_above_n_max_nor_at_nyquist():
+    x, z = roads.generate_profile("C", 199.0, 0.05, seed=4, n_min=0.05, n_max=2.0)
+    n = np.fft.rfftfreq(x.size, d=0.05)
+    p = _periodogram(z)
+    assert p[(n > 2.0 * (1 + 1e-9))].max() < 1e-20 * p.max()
+    assert p[(n >= 0.05) & (n <= 2.0)].min() > 1e-6 * p.max()  # every line in the band carries its share
+    x, z = roads.generate_profile("C", 199.0, 0.05, seed=4, n_min=0.05, n_max=10.0)   # n_max = Nyquist
+    assert x.size % 2 == 0
+    p = _periodogram(z)
+    assert p[-1] < 1e-20 * p.max()                            # the Nyquist line stays empty
+
+
+def test_harmonic_profile_is_the_documented_cosine_sum():
+    """z = sum_k sqrt(2 Gd(n_k) dn) cos(2 pi n_k x + phi_k), phi_k ~ U(0, 2 pi) from the seed's generator."""
+    dx, seed = 0.1, 7
+    x, z = roads.generate_profile("D", 99.9, dx, seed=seed, n_min=0.05, n_max=1.0)
+    N = x.size
+    dn = 1.0 / (N * dx)
+    k = np.arange(1, N // 2 + 1)
+    nk = k * dn
+    nk = nk[(nk >= 0.05 * (1 - 1e-12)) & (nk <= 1.0 * (1 + 1e-12)) & (k < N / 2)]
+    amp = np.sqrt(2.0 * roads.iso8608_psd(nk, "D") * dn)
+    phi = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, size=nk.size)
+    ref = (amp[:, None] * np.cos(2 * np.pi * nk[:, None] * x[None] + phi[:, None])).sum(axis=0)
+    np.testing.assert_allclose(z, ref - ref.mean(), rtol=0, atol=1e-12 * np.abs(ref).max())
+
+
+def test_coherent_tracks_mix_the_two_realisations_as_documented():
+    """Z_right = rho Z1 + sqrt(1 - rho^2) Z2, Z1 and Z2 the two realisations of the seed (left and the
+    independent right track)."""
+    kw = dict(length_m=60.0, dx_m=0.1, seed=3, n_min=0.05, n_max=5.0)
+    x, zl, zr = roads.generate_tracks("C", coherence="coherent", **kw)
+    _, zl2, z2 = roads.generate_tracks("C", coherence="independent", **kw)
+    np.testing.assert_array_equal(zl, zl2)
+    rho = roads.isotropic_rho(np.fft.rfftfreq(x.size, d=0.1), 1.45)
+    ref = np.fft.irfft(rho * np.fft.rfft(zl) + np.sqrt(1 - rho**2) * np.fft.rfft(z2), n=x.size)
+    np.testing.assert_allclose(zr, ref - ref.mean(), rtol=0, atol=1e-12 * np.abs(ref).max())
+
+
+def test_tracks_default_band_is_the_profile_default():
+    """The left track equals generate_profile with the same seed and (default) arguments."""
+    x, zl, _ = roads.generate_tracks("C", 300.0, 0.05, seed=3)
+    x2, z = roads.generate_profile("C", 300.0, 0.05, seed=3)
+    np.testing.assert_array_equal(x, x2)
+    np.testing.assert_array_equal(zl, z)
+
+
+def test_argument_messages_of_the_generators():
+    with pytest.raises(ValueError, match=r"^waviness: expected a positive finite number, got -1$"):
+        roads.generate_profile("C", 100.0, 0.1, seed=1, n_min=0.05, n_max=5.0, waviness=-1)
+    with pytest.raises(ValueError) as e:
+        roads.iso8608_psd(1.0, road_class="C", n0=0.2)
+    assert str(e.value) == ("n0: ISO 8608 class values are defined at n0 = 0.1 cycles/m, got n0=0.2; "
+                            "pass gd_n0 to use another reference frequency")
+    with pytest.raises(ValueError, match=r"^n_corner: expected a positive finite number, got -1$"):
+        roads.white_noise_filter_params(0.05, -1, road_class="C")
+    with pytest.raises(ValueError, match=r"^track_width_m: expected a positive finite number, got -1.0$"):
+        roads.isotropic_coherence([0.1], -1.0)
+    with pytest.raises(ValueError) as e:
+        roads.isotropic_coherence([-0.1], 1.45)
+    assert str(e.value) == "n_cyc_per_m: spatial frequencies must be finite and >= 0 cycles/m"
+
+
+def test_iso8608_psd_of_single_precision_frequencies_is_double():
+    n32 = np.array([0.013, 0.27, 3.1], dtype=np.float32)
+    g = roads.iso8608_psd(n32, "C")
+    assert g.dtype == np.float64
+    np.testing.assert_allclose(g, roads.iso8608_psd(n32.astype(float), "C"), rtol=1e-14, atol=0)
+
+
+def test_flat_profile_cannot_be_classified():
+    x = 0.05 * np.arange(400)
+    with pytest.raises(ValueError, match=r"^z: fewer than 2 non-empty frequency bands in the ISO band; cannot fit$"):
+        roads.classify_profile(x, np.zeros(x.size))
+
+
+def test_detrend_of_order_two():
+    x = 0.1 * np.arange(200)
+    z = 0.01 - 2e-3 * x + 4e-4 * x**2
+    assert np.max(np.abs(roads.detrend_profile(x, z, order=2))) < 1e-12
+    assert np.max(np.abs(roads.detrend_profile(x, z, order=1))) > 1e-3     # a grade alone leaves the bow
+
+
+def test_segment_shorter_by_a_billionth_is_full():
+    """A profile of 100 m (1 - 1e-9) is one full 100 m segment (the documented 1e-9 tolerance)."""
+    length = 100.0 * (1 - 1e-9)
+    x = np.linspace(0.0, length, 1001)
+    z = 1e-3 * np.sin(2 * np.pi * x / 7.0)
+    r = roads.iri(x, z, segment_m=100.0)
+    assert r.seg_end_m[-1] - r.seg_start_m[0] == length
+    assert list(r.seg_full) == [True]
+    assert not roads.iri_table(r)["partial_segment"].any()
+
+
+def test_spacing_tolerance_grows_with_the_chainage(tmp_path):
+    """100 km down the road, a 1 cm step irregular by 5e-8 m (within 1e-12 of the chainage) is uniform."""
+    text = "".join(f"{100000.0 + 0.01 * i + (5e-8 if i == 10 else 0.0):.8f} {0.001 * i:.6f}\n" for i in range(20))
+    x, _ = roads.read_profile(_write(tmp_path, text))
+    assert x.size == 20
+    bad = "".join(f"{100000.0 + 0.01 * i + (5e-7 if i == 10 else 0.0):.8f} {0.001 * i:.6f}\n" for i in range(20))
+    assert "must be uniformly spaced" in _err(tmp_path, bad)
