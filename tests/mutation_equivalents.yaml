@@ -1209,3 +1209,39 @@ equivalents:
   mutated: theta = np.asarray(theta, dtype=None)
   reason: np.where(self.log, np.log10(theta), theta) with the float log10 branch returns float64 for integer input too, with
     the same values.
+
+# --- sampled runs: vehicle, roads, comfort
+- module: vehicle
+  function: _record_buffer
+  mutant: seatvib.vehicle.x__record_buffer__mutmut_7
+  original: R[:, nx:nx + 8] = 0.0
+  mutated: R[:, nx:nx + 9] = 0.0
+  reason: the extra zeroed column nx + 8 is the first road-height column, overwritten by U on the next line
+    (R[:, nx + 8:nx + 12] = U), so the buffer returned is the same.
+
+- module: vehicle
+  function: _run_numba
+  mutant: seatvib.vehicle.x__run_numba__mutmut_23
+  original: peak, lift_w, hits = np.zeros(4), np.zeros(4, dtype=np.int64), np.zeros(8, dtype=np.bool_)
+  mutated: peak, lift_w, hits = np.zeros(4), np.zeros(4, dtype=np.int64), np.zeros(8, dtype=None)
+  reason: the compiled kernel only writes True into hits (stored as 1.0 in a float array) and never reads it,
+    and VehicleSystem._result converts the jounce / rebound flags with np.asarray(..., dtype=bool), so every
+    SimResult (flags, bumpstop_hit, summary) is the same.
+
+- module: vehicle
+  function: _run_numpy
+  mutant: seatvib.vehicle.x__run_numpy__mutmut_76
+  original: out.append(system._records_numpy(X, R[b, :, nx:nx + 8] if nonlinear else None, U[b], Uv[b], nonlinear))
+  mutated: out.append(system._records_numpy(X, R[b, :, nx:nx + 8] if (nonlinear) and False else None, U[b], Uv[b], nonlinear))
+  reason: with G = None, _records_numpy recomputes the nonlinear forces as _contact(X, U, Uv, True)[0] from the
+    same states, road heights and rates the step loop used for R[:, k, nx:nx + 8] (element-wise operations in
+    the same order, so the same bits; checked on a class G ride with lift-offs and stop contacts), and the
+    records are identical.
+
+- module: vehicle
+  function: VehicleSystem._static
+  mutant: seatvib.vehicle.xǁVehicleSystemǁ_static__mutmut_22
+  original: extra = susp - kerb_susp if self.occupant is not None else np.zeros(4)
+  mutated: extra = susp - kerb_susp if (self.occupant is not None) or True else np.zeros(4)
+  reason: without an occupant the full system is the vehicle block (nd = nv, the same K and M), so q and
+    kerb_q are the same solve of the same matrices and susp - kerb_susp is exactly zero, as np.zeros(4).
