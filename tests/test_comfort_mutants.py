@@ -297,3 +297,156 @@ def test_weighting_parameter_sets_have_units_sources_and_roles():
         if name in ROLES:
             assert source.endswith(ROLES[name]), name
     assert built["k"][2].startswith("published: ISO 8041")
+
+
+# ----------------------------------------------------------------- seeded sample (seed 2)
+def test_a_single_sample_is_a_signal():
+    assert cm.weighted_rms([3.0]) == 3.0
+    assert cm.weighted_rms(np.array([[3.0], [-4.0]])).tolist() == [3.0, 4.0]
+
+
+def test_axis_out_of_range_is_named_for_every_metric():
+    a = np.ones((5, 3))
+    for fn in (cm.weighted_rms, lambda x, axis: cm.evaluation_ratios(x, 10.0, tau_s=0.1, axis=axis),
+               lambda x, axis: cm.vdv(x, 10.0, axis=axis)):
+        with pytest.raises(ValueError, match=r"^axis=2 is out of range for aw_m_s2 with shape \(5, 3\)$"):
+            fn(a, axis=2)
+    with pytest.raises(ValueError, match=r"^aw_m_s2 must be a numeric array; got list$"):
+        cm.vdv(["a", "b"], 10.0)
+
+
+def test_crest_factor_of_exactly_nine_is_within_the_limit():
+    """A record of crest factor 9.0 exactly (r.m.s. 1, one peak of 9) passes the basic-method check."""
+    n = 2000
+    a = np.ones(n)
+    a[1::2] = -1.0
+    a[np.arange(0, n, 25)[:80]] = 0.0         # 80 zeros make room for the peak's 81 in the mean square
+    a[1001] = 9.0
+    assert np.mean(a * a) == 1.0
+    r = cm.evaluation_ratios(a, 100.0)
+    assert r["crest_factor"] == 9.0
+    assert r["mtvv_ratio"] <= cm.MTVV_RATIO_LIMIT and r["vdv_ratio"] <= cm.VDV_RATIO_LIMIT
+    assert bool(r["basic_method_sufficient"]) is True
+
+
+def test_record_messages():
+    acc, fs = _record(n=400, fs=100.0, axes=("x", "z"))
+    bad = dict(acc, z=np.where(np.arange(400) == 7, np.nan, acc["z"]))
+    with pytest.raises(ValueError, match=r"^accel\['z'\] contains 1 non-finite value"):
+        cm.evaluate_record(bad, fs_hz=fs)
+    with pytest.raises(ValueError) as e:
+        cm.evaluate_record(acc, fs_hz=fs, weightings={"y": "Wk"})
+    assert str(e.value) == "weightings: axis 'y' is not in the record (axes x, z)"
+    with pytest.raises(ValueError) as e:
+        cm.evaluate_record({"x": acc["x"]}, fs_hz=fs, motion_sickness=True)
+    assert str(e.value) == "motion_sickness: the Wf evaluation needs the z axis in the record"
+    with pytest.raises(ValueError) as e:
+        cm.evaluate_record(acc, fs_hz=fs, settle_s=3.5)
+    assert str(e.value) == "settle_s=3.5 s leaves 0.5 s, shorter than the MTVV window tau_s=1 s"
+    with pytest.raises(ValueError, match=r"^settle_s must be >= 0 and shorter than the record \(4 s\); got 4.0$"):
+        cm.evaluate_record(acc, fs_hz=fs, settle_s=4.0)                 # exactly the record length
+
+
+def test_motion_sickness_row_carries_the_exposure_and_no_health_zone():
+    acc, fs = _record(n=2000, fs=200.0, axes=("x", "y", "z"))
+    df = cm.evaluate_record(acc, fs_hz=fs, exposure_s=3600.0, motion_sickness=True)
+    row = df[df["purpose"] == "motion sickness"].iloc[0]
+    assert row["exposure_s"] == 3600.0
+    assert row["health_zone"] == "not assessed" and row["comfort_reaction"] == "not assessed"
+    assert row["msdv_exposure_m_s15"] == pytest.approx(row["msdv_m_s15"] * math.sqrt(3600.0 / 10.0), rel=1e-12)
+
+
+def test_crest_factor_of_a_zero_record_message():
+    with pytest.raises(ValueError) as e:
+        cm.crest_factor(np.zeros(10))
+    assert str(e.value) == "aw_m_s2 is identically zero along the time axis; crest factor is undefined"
+
+
+def test_default_weighting_is_wk(cold):
+    assert cm.fft_pad_s() == cm.fft_pad_s("Wk") == cm.FFT_PAD_S
+    z, p, k = cm.weighting_analog_zpk()
+    z2, p2, k2 = cm.weighting_analog_zpk("Wk")
+    np.testing.assert_array_equal(z, z2)
+    np.testing.assert_array_equal(p, p2)
+    assert k == k2
+    np.testing.assert_array_equal(cm.weighting_sos(400.0), cm.weighting_sos(400.0, "Wk"))
+
+
+def test_caution_zone_accepts_exactly_24_hours_without_a_warning():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cm.health_caution_zone(86400.0)
+    with pytest.warns(UserWarning, match="outside 10 min - 24 h"):
+        cm.health_caution_zone(86400.5)
+
+
+def test_health_zone_vdv_message_and_python_str_elements():
+    with pytest.raises(ValueError, match=r"^vdv must be >= 0; got a negative value$"):
+        cm.health_zone(0.3, 3600.0, vdv=-1.0)
+    za = cm.health_zone([0.3, 0.6, 1.0], 8 * 3600.0)
+    assert za.dtype == object and all(type(s) is str for s in za)
+
+
+def test_table_readers_derive_exact_frequency_and_factor(tmp_path):
+    p = tmp_path / "w.csv"
+    p.write_text("weighting,nominal_frequency_hz,factor_x1000\nWk,1,482\nWd,2,890.5\nWf,0.16,1006\n",
+                 encoding="utf-8")
+    df = cm.read_weighting_table(p)
+    np.testing.assert_allclose(df["exact_frequency_hz"], [1.0, 10 ** 0.3, 10 ** -0.8], rtol=1e-14)
+    np.testing.assert_allclose(df["factor"], [0.482, 0.8905, 1.006], rtol=1e-14)
+    q = tmp_path / "wk.csv"
+    q.write_text("nominal_frequency_hz,wk_factor_x1000\n1,482\n2,531\n", encoding="utf-8")
+    wk = cm.read_wk_table(q)
+    np.testing.assert_allclose(wk["wk_factor"], [0.482, 0.531], rtol=1e-14)
+    q.write_text("nominal_frequency_hz,factor\n1,482\n2,531\n", encoding="utf-8")
+    with pytest.raises(DataError, match=r"missing column 'wk_factor_x1000'"):
+        cm.read_wk_table(q)
+
+
+def test_third_octave_spectrum_defaults_and_checks():
+    fs = 100.0
+    x = np.random.default_rng(1).normal(size=4000)
+    df = cm.third_octave_spectrum(x, fs)
+    assert df["band"].iloc[0] == -10 and df["nominal_frequency_hz"].iloc[0] == 0.1      # from 0.1 Hz
+    with pytest.raises(ValueError) as e:
+        cm.third_octave_spectrum([1.0], fs)
+    assert str(e.value) == "x must hold at least 2 samples"
+    with pytest.raises(ValueError, match=r"^f_hi_hz: expected a positive finite number in Hz, got -1$"):
+        cm.third_octave_spectrum(x, fs, f_hi_hz=-1)
+    with pytest.raises(ValueError, match=r"^f_lo_hz / f_hi_hz: need f_lo_hz < f_hi_hz, got 5 >= 5 Hz$"):
+        cm.third_octave_spectrum(x, fs, f_lo_hz=5.0, f_hi_hz=5.0)
+    dw = cm.third_octave_spectrum(x, fs, weighting="Wd")
+    np.testing.assert_allclose(dw["weighting_factor"],
+                               np.abs(cm.weighting_response(dw["centre_frequency_hz"].to_numpy(), "Wd")), rtol=1e-14)
+
+
+def test_a_line_on_a_lower_band_edge_belongs_to_that_band():
+    """The documented rule lower <= f < upper: choose fs so that line 64 of 1024 lies on the 10 Hz band's lower edge."""
+    n, k = 1024, 64
+    x = np.random.default_rng(2).normal(size=n)
+    df = cm.third_octave_spectrum(x, 142.6)
+    edge = float(df.loc[df["band"] == 10, "lower_hz"].iloc[0])
+    fs = edge * n / k
+    for _ in range(200):
+        f = np.fft.rfftfreq(n, d=1.0 / fs)
+        if f[k] == edge:
+            break
+        fs = np.nextafter(fs, np.inf) if f[k] < edge else np.nextafter(fs, -np.inf)
+    assert f[k] == edge
+    df = cm.third_octave_spectrum(x, fs)
+    lo, up = df["lower_hz"].to_numpy(), df["upper_hz"].to_numpy()
+    expected = [int(np.sum((f > 0) & (f >= a) & (f < b))) for a, b in zip(lo, up)]
+    assert df["n_lines"].tolist() == expected
+
+
+def test_measured_duration_checks():
+    for bad in (0.0, -5.0, np.inf):
+        with pytest.raises(ValueError) as e:
+            cm.vdv_for_exposure(1.0, bad, 3600.0)
+        assert str(e.value) == f"measured_s must be a positive finite duration in s; got {bad!r}"
+
+
+def test_weighting_response_message_for_other_weightings():
+    with pytest.raises(ValueError) as e:
+        cm.weighting_response(-1.0, "Wd")
+    assert str(e.value) == "freq_hz must be finite and >= 0 Hz"
