@@ -1245,3 +1245,43 @@ equivalents:
   mutated: extra = susp - kerb_susp if (self.occupant is not None) or True else np.zeros(4)
   reason: without an occupant the full system is the vehicle block (nd = nv, the same K and M), so q and
     kerb_q are the same solve of the same matrices and susp - kerb_susp is exactly zero, as np.zeros(4).
+
+- module: roads
+  function: iri_table
+  mutant: seatvib.roads.x_iri_table__mutmut_12
+  original: columns=IRI_TABLE_COLUMNS)
+  mutated: )
+  reason: the dict passed to pd.DataFrame has exactly the keys of IRI_TABLE_COLUMNS in that order, and pandas keeps
+    a dict's key order, so the table has the same columns in the same order.
+
+- module: roads
+  function: iri_table
+  mutant: seatvib.roads.x_iri_table__mutmut_27
+  original: '"partial_segment": ~np.asarray(full, bool), "iri_m_per_km": result.iri_m_per_km},'
+  mutated: '"partial_segment": ~np.asarray(full, None), "iri_m_per_km": result.iri_m_per_km},'
+  reason: full is boolean (iri's seg_full is a comparison result, the fallback np.ones(..., bool); IRIResult documents
+    seg_full as True / False per segment), and np.asarray of a boolean array or list with dtype None keeps dtype bool,
+    so ~ gives the same column.
+
+- module: roads
+  function: iri_table
+  mutant: seatvib.roads.x_iri_table__mutmut_6
+  original: full = result.seg_full if result.seg_full is not None else np.ones(result.iri_m_per_km.size, bool)
+  mutated: full = result.seg_full if result.seg_full is not None else np.ones(result.iri_m_per_km.size, None)
+  reason: the fallback is used only through np.asarray(full, bool) two lines down, which turns the float ones into
+    True, the same as the boolean ones.
+
+- module: roads
+  function: read_profile
+  mutant: seatvib.roads.x_read_profile__mutmut_36
+  original: line = raw.split("#", 1)[0].strip()
+  mutated: line = raw.split("#", 2)[0].strip()
+  reason: the text before the first '#' is the first element of str.split('#', maxsplit) for any maxsplit >= 1.
+
+- module: roads
+  function: welch_dof
+  mutant: seatvib.roads.x_welch_dof__mutmut_48
+  original: acc += (1.0 - m / k) * rho * rho
+  mutated: acc = (1.0 - m / k) * rho * rho
+  reason: 'the step of 50 % overlap is nperseg - nperseg // 2 >= nperseg / 2, so at m = 2 the shift is >= nperseg and the
+    loop breaks: the line runs at most once (m = 1), from acc = 0.0, and 0.0 + x == x.'
