@@ -1285,3 +1285,36 @@ equivalents:
   mutated: acc = (1.0 - m / k) * rho * rho
   reason: 'the step of 50 % overlap is nperseg - nperseg // 2 >= nperseg / 2, so at m = 2 the shift is >= nperseg and the
     loop breaks: the line runs at most once (m = 1), from acc = 0.0, and 0.0 + x == x.'
+
+- module: comfort
+  function: _digital_eval
+  mutant: seatvib.comfort.x__digital_eval__mutmut_10
+  original: zz = np.exp(2j * np.pi * np.asarray(f_hz, dtype=float) / fs)
+  mutated: zz = np.exp(2j * np.pi * np.asarray(f_hz, ) / fs)
+  reason: its only caller, _matched_section, passes np.array([f_ref_hz]) with the float f_ref_hz 25.0 f1 or 0.0, an
+    array that is already float64, so np.asarray without dtype returns the same array.
+
+- module: comfort
+  function: _digital_eval
+  mutant: seatvib.comfort.x__digital_eval__mutmut_30
+  original: den = np.prod(zz[:, None] - p[None, :], axis=1) if p.size else np.ones_like(zz)
+  mutated: den = np.prod(zz[:, None] - p[None, :], axis=1) if p.size else np.ones_like(None)
+  reason: the else branch is never taken; _matched_section is called for the high-pass and the upward-step biquads,
+    whose denominators [1, w/q, w^2] have two poles, so p.size is 2.
+
+- module: comfort
+  function: evaluate_record
+  mutant: seatvib.comfort.x_evaluate_record__mutmut_318
+  original: df = pd.DataFrame(rows, columns=RECORD_TABLE_COLUMNS)
+  mutated: df = pd.DataFrame(rows, )
+  reason: every row starts as dict.fromkeys(RECORD_TABLE_COLUMNS) (_empty_row) and is only updated with keys of that
+    list (rows is never empty, the combined row is always there), so the dicts' key order is RECORD_TABLE_COLUMNS and
+    pandas builds the same columns in the same order.
+
+- module: comfort
+  function: third_octave_nominal_hz
+  mutant: seatvib.comfort.x_third_octave_nominal_hz__mutmut_30
+  original: return out.reshape(b.shape).item() if b.ndim == 0 else out.reshape(b.shape)
+  mutated: return out.reshape(None).item() if b.ndim == 0 else out.reshape(b.shape)
+  reason: for a 0-d band out holds one value; ndarray.reshape(None) returns it unchanged and .item() gives the same
+    float as after reshape(()).
