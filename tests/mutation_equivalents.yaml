@@ -1273,3 +1273,111 @@ equivalents:
   reason: 'pandas'' default kind is quicksort: as seatvib.frf.x_modes__mutmut_92, only the order of rows with bitwise-equal
     natural frequency (exactly repeated roots) can change, an order the original leaves to LAPACK and an unstable argsort in
     eigen().'
+# --- sampled runs: vehicle, roads, comfort
+- module: vehicle
+  function: _record_buffer
+  mutant: seatvib.vehicle.x__record_buffer__mutmut_7
+  original: R[:, nx:nx + 8] = 0.0
+  mutated: R[:, nx:nx + 9] = 0.0
+  reason: the extra zeroed column nx + 8 is the first road-height column, overwritten by U on the next line
+    (R[:, nx + 8:nx + 12] = U), so the buffer returned is the same.
+
+- module: vehicle
+  function: _run_numba
+  mutant: seatvib.vehicle.x__run_numba__mutmut_23
+  original: peak, lift_w, hits = np.zeros(4), np.zeros(4, dtype=np.int64), np.zeros(8, dtype=np.bool_)
+  mutated: peak, lift_w, hits = np.zeros(4), np.zeros(4, dtype=np.int64), np.zeros(8, dtype=None)
+  reason: the compiled kernel only writes True into hits (stored as 1.0 in a float array) and never reads it,
+    and VehicleSystem._result converts the jounce / rebound flags with np.asarray(..., dtype=bool), so every
+    SimResult (flags, bumpstop_hit, summary) is the same.
+
+- module: vehicle
+  function: _run_numpy
+  mutant: seatvib.vehicle.x__run_numpy__mutmut_76
+  original: out.append(system._records_numpy(X, R[b, :, nx:nx + 8] if nonlinear else None, U[b], Uv[b], nonlinear))
+  mutated: out.append(system._records_numpy(X, R[b, :, nx:nx + 8] if (nonlinear) and False else None, U[b], Uv[b], nonlinear))
+  reason: with G = None, _records_numpy recomputes the nonlinear forces as _contact(X, U, Uv, True)[0] from the
+    same states, road heights and rates the step loop used for R[:, k, nx:nx + 8] (element-wise operations in
+    the same order, so the same bits; checked on a class G ride with lift-offs and stop contacts), and the
+    records are identical.
+
+- module: vehicle
+  function: VehicleSystem._static
+  mutant: seatvib.vehicle.xǁVehicleSystemǁ_static__mutmut_22
+  original: extra = susp - kerb_susp if self.occupant is not None else np.zeros(4)
+  mutated: extra = susp - kerb_susp if (self.occupant is not None) or True else np.zeros(4)
+  reason: without an occupant the full system is the vehicle block (nd = nv, the same K and M), so q and
+    kerb_q are the same solve of the same matrices and susp - kerb_susp is exactly zero, as np.zeros(4).
+
+- module: roads
+  function: iri_table
+  mutant: seatvib.roads.x_iri_table__mutmut_12
+  original: columns=IRI_TABLE_COLUMNS)
+  mutated: )
+  reason: the dict passed to pd.DataFrame has exactly the keys of IRI_TABLE_COLUMNS in that order, and pandas keeps
+    a dict's key order, so the table has the same columns in the same order.
+
+- module: roads
+  function: iri_table
+  mutant: seatvib.roads.x_iri_table__mutmut_27
+  original: '"partial_segment": ~np.asarray(full, bool), "iri_m_per_km": result.iri_m_per_km},'
+  mutated: '"partial_segment": ~np.asarray(full, None), "iri_m_per_km": result.iri_m_per_km},'
+  reason: full is boolean (iri's seg_full is a comparison result, the fallback np.ones(..., bool); IRIResult documents
+    seg_full as True / False per segment), and np.asarray of a boolean array or list with dtype None keeps dtype bool,
+    so ~ gives the same column.
+
+- module: roads
+  function: iri_table
+  mutant: seatvib.roads.x_iri_table__mutmut_6
+  original: full = result.seg_full if result.seg_full is not None else np.ones(result.iri_m_per_km.size, bool)
+  mutated: full = result.seg_full if result.seg_full is not None else np.ones(result.iri_m_per_km.size, None)
+  reason: the fallback is used only through np.asarray(full, bool) two lines down, which turns the float ones into
+    True, the same as the boolean ones.
+
+- module: roads
+  function: read_profile
+  mutant: seatvib.roads.x_read_profile__mutmut_36
+  original: line = raw.split("#", 1)[0].strip()
+  mutated: line = raw.split("#", 2)[0].strip()
+  reason: the text before the first '#' is the first element of str.split('#', maxsplit) for any maxsplit >= 1.
+
+- module: roads
+  function: welch_dof
+  mutant: seatvib.roads.x_welch_dof__mutmut_48
+  original: acc += (1.0 - m / k) * rho * rho
+  mutated: acc = (1.0 - m / k) * rho * rho
+  reason: 'the step of 50 % overlap is nperseg - nperseg // 2 >= nperseg / 2, so at m = 2 the shift is >= nperseg and the
+    loop breaks: the line runs at most once (m = 1), from acc = 0.0, and 0.0 + x == x.'
+
+- module: comfort
+  function: _digital_eval
+  mutant: seatvib.comfort.x__digital_eval__mutmut_10
+  original: zz = np.exp(2j * np.pi * np.asarray(f_hz, dtype=float) / fs)
+  mutated: zz = np.exp(2j * np.pi * np.asarray(f_hz, ) / fs)
+  reason: its only caller, _matched_section, passes np.array([f_ref_hz]) with the float f_ref_hz 25.0 f1 or 0.0, an
+    array that is already float64, so np.asarray without dtype returns the same array.
+
+- module: comfort
+  function: _digital_eval
+  mutant: seatvib.comfort.x__digital_eval__mutmut_30
+  original: den = np.prod(zz[:, None] - p[None, :], axis=1) if p.size else np.ones_like(zz)
+  mutated: den = np.prod(zz[:, None] - p[None, :], axis=1) if p.size else np.ones_like(None)
+  reason: the else branch is never taken; _matched_section is called for the high-pass and the upward-step biquads,
+    whose denominators [1, w/q, w^2] have two poles, so p.size is 2.
+
+- module: comfort
+  function: evaluate_record
+  mutant: seatvib.comfort.x_evaluate_record__mutmut_318
+  original: df = pd.DataFrame(rows, columns=RECORD_TABLE_COLUMNS)
+  mutated: df = pd.DataFrame(rows, )
+  reason: every row starts as dict.fromkeys(RECORD_TABLE_COLUMNS) (_empty_row) and is only updated with keys of that
+    list (rows is never empty, the combined row is always there), so the dicts' key order is RECORD_TABLE_COLUMNS and
+    pandas builds the same columns in the same order.
+
+- module: comfort
+  function: third_octave_nominal_hz
+  mutant: seatvib.comfort.x_third_octave_nominal_hz__mutmut_30
+  original: return out.reshape(b.shape).item() if b.ndim == 0 else out.reshape(b.shape)
+  mutated: return out.reshape(None).item() if b.ndim == 0 else out.reshape(b.shape)
+  reason: for a 0-d band out holds one value; ndarray.reshape(None) returns it unchanged and .item() gives the same
+    float as after reshape(()).
