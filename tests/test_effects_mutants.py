@@ -305,12 +305,12 @@ def test_map_hands_on_floats_for_integer_effect_vectors(paper_model):
     assert eta.dtype == np.float64 and eta.shape == (2, paper_model.n_links) and not eta.any()
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(
-    strict=True, reason="visceral_mode's extended model keeps placeholder values (m_v 1 kg added to the body, "
-    "k_v 3000 N/m, c_v 50 N s/m) instead of the mapped start values")) if n == "visceral_mode" else n
-    for n in EFFECTS])
+@pytest.mark.parametrize("name", list(EFFECTS))
 def test_extended_model_defaults_are_the_mapped_start(paper_model, name):
     """The extended model's default vector is the base defaults mapped with the effect's start values."""
     e = EFFECTS[name]
     b = e.bind(paper_model)
     np.testing.assert_allclose(b.model.defaults, b.map(paper_model.defaults, e.start).theta[0], rtol=1e-12)
+    # the visceral mass is taken from the body, not added to it (a cushion is not part of the body)
+    if name == "visceral_mode":
+        assert b.model.defaults[b.model.mass_slice].sum() == pytest.approx(paper_model.defaults[paper_model.mass_slice].sum())
