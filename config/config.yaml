@@ -90,7 +90,7 @@ fit:
     # above (c normalised; the end points are then polished by SLSQP with the rules held
     # exactly, and only feasible ones count). Too stiff a penalty traps LM at an active limit:
     # with 1e3 the physical J3 search of seed 6 ended 3.7 % above the basin 30 reaches
-    # (58.40 against 60.57 kg^2). Tuning, not physics.
+    # (60.57 against 58.40 kg^2). Tuning, not physics.
     penalty_weight: 30
     # Segment masses as fractions of fit.total_mass_kg (60.98 kg, what the seat carries: APM at
     # 0.5 Hz = 61.2 kg; the paper treats it as the body mass, Eq 16). Anatomical fractions of

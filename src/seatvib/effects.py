@@ -353,20 +353,8 @@ def _bind_visceral(base: LumpedModel, eff: "Effect", body, host: str = "m2") -> 
     # the extended model's own values: the base defaults with the effect at its start values
     # (the visceral mass taken from the body), not placeholders
     th0 = fmap(Mapped(np.asarray(base.defaults, dtype=float)[None]), eff.start[None]).theta[0]
-    model = _with_values(model, th0)
+    model = model.with_values(th0)
     return BoundEffect(eff, base, model, fmap)
-
-
-def _with_values(model: LumpedModel, theta: np.ndarray) -> LumpedModel:
-    """``model`` with every parameter's value replaced by ``theta`` (in ``model.param_names`` order)."""
-    value = dict(zip(model.param_names, map(float, theta)))
-    d = model.to_dict()
-    for mass in d["masses"]:
-        mass["value"] = value[mass["name"]]
-    for link in d["links"]:
-        for key in ("k", "c"):
-            link[key]["value"] = value[link[key]["name"]]
-    return model_from_dict(d, f"<{model.name}>")
 
 
 def _seat_links(model: LumpedModel) -> np.ndarray:

@@ -197,10 +197,11 @@ class LumpedModel:
         m, _, _ = self.split(theta)
         return m.sum(axis=1)
 
-    def with_values(self, theta: np.ndarray, source: str) -> "LumpedModel":
-        """A copy of the model whose stored values are ``theta`` (sources replaced by ``source``)."""
+    def with_values(self, theta: np.ndarray, source: str | None = None) -> "LumpedModel":
+        """A copy of the model whose stored values are ``theta`` (sources replaced by ``source``;
+        ``None`` keeps each parameter's own)."""
         theta = np.asarray(theta, dtype=float).ravel()
-        params = tuple(Parameter(p.name, p.kind, float(v), p.unit, source, p.label)
+        params = tuple(Parameter(p.name, p.kind, float(v), p.unit, p.source if source is None else source, p.label)
                        for p, v in zip(self.params, theta))
         return LumpedModel(self.name, self.mass_names, self.mass_labels, self.links, params,
                            self.stht_output, self.total_mass_kg, self.description, self.source, self.path)
