@@ -1212,8 +1212,10 @@ class ConvergedSettings:
     stall_rounds : an island whose best merit has not improved by ``stall_tol`` (relative) for
         this many rounds, while it is more than 1 % above the best of all islands, restarts from
         new random starts (``n_starts / hop_islands`` of them).
-    hop_islands : the chains are dealt into this many islands (chain i to island i mod
-        hop_islands) that search independently.
+    hop_islands : the random starts are dealt into this many islands (start i to island
+        i mod hop_islands); each island starts its hop_chains / hop_islands chains from the best
+        distinct end points of its own starts and searches independently. Starts handed over from
+        another search (the Eq 15 search's seeds) go to island 0 only.
     hop_replace : within an island, the fraction of its chains, the worst, moved each round to a
         copy of one of its best quarter ("go with the winners": the effort goes where the low
         basins are; a copy then leaves by its own kicks). 0 keeps every chain independent.
@@ -1298,11 +1300,37 @@ def _distinct_best(merit: np.ndarray, k: int, tol: float = 1e-3) -> np.ndarray:
     return np.array(chosen, dtype=int)
 
 
+def _deal_islands(merit: np.ndarray, origin: np.ndarray, n_islands: int, n_chains: int):
+    """Start chains of the islands from the multistart end points ``merit`` (R,).
+
+    Random start r (``origin == 0``) belongs to island r mod n_islands; given starts
+    (``origin == 1``: seeds handed over from another search) belong to island 0 only, so that
+    every other island reaches its basins from random starts alone and an island confirming
+    the best basin is independent evidence. Each island takes the ``n_chains // n_islands``
+    distinct best end points of its own starts (repeated if it has fewer distinct ones).
+    Returns (chain start indices into ``merit``, [chain indices of each island]).
+    """
+    n_isl = max(1, min(int(n_islands), int(n_chains)))
+    per = max(1, int(n_chains) // n_isl)
+    home = np.arange(len(merit)) % n_isl
+    home[np.asarray(origin) == 1] = 0
+    parts = []
+    for i in range(n_isl):
+        own = np.flatnonzero(home == i)
+        if own.size == 0:
+            own = np.flatnonzero(home == 0)
+        e = own[_distinct_best(merit[own], per)]
+        parts.append(np.resize(e, per) if e.size else own[np.arange(per) % own.size])
+    return np.concatenate(parts), [np.arange(i * per, (i + 1) * per) for i in range(n_isl)]
+
+
 def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
             extra_u: np.ndarray | None = None) -> SearchResult:
     """Multistart LM, then parallel basin hopping (Metropolis chains over local minima) in islands.
 
-    The chains are dealt into ``st.hop_islands`` islands. Within an island, each round the worst
+    The random starts are dealt into ``st.hop_islands`` islands, and each island starts its
+    ``hop_chains / hop_islands`` chains from the distinct best end points of its own share; the
+    given starts ``extra_u`` go to island 0 alone. Within an island, each round the worst
     ``hop_replace`` of the chains restart from copies of its best quarter (go with the winners);
     an island whose best has not improved for ``stall_rounds`` rounds while it sits more than 1 %
     above the best of all islands starts afresh from new random starts. The search stops when
@@ -1319,12 +1347,11 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     tr = lm_batched(merit, u0, max_iter=st.max_iter)
     U_all, F_all, O_all = [tr.u], [tr.merit], [origin]
     n_it = int(tr.n_iter.sum())
-    el = _distinct_best(tr.merit, st.hop_chains)
+    el, islands = _deal_islands(tr.merit, origin, min(st.hop_islands, st.n_starts), st.hop_chains)
     cu, cf = tr.u[el].copy(), tr.merit[el].copy()
     n_c, k = len(cu), st.hop_children
     n_pert = min(st.hop_coords, U)
-    n_isl = max(1, min(st.hop_islands, n_c))
-    islands = [np.arange(i, n_c, n_isl) for i in range(n_isl)]
+    n_isl = len(islands)
     fin = np.where(np.isfinite(cf), cf, np.inf)
     ibest = np.array([fin[g].min() for g in islands])       # best merit each island has reached
     istall = np.zeros(n_isl, dtype=int)
