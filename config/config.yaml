@@ -62,7 +62,7 @@ fit:
     polish_top: 10         # best distinct end points run to convergence at the end
     polish_iter: 1500
     slsqp_top: 5           # ... of which the best are polished by SLSQP with the constraints held exactly
-    n_eq15_seeds: 10       # best end points of each J_i search given to the Eq 15 search
+    n_eq15_seeds: 10       # best end points of each J_i search given to the Eq 15 search (to island 0 only)
 
   # Physically plausible bodies (issue 9, item 2). Used by the physical refit; the fit on the
   # paper's own bounds above ignores this block. null switches a rule off.

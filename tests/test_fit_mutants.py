@@ -695,24 +695,24 @@ def test_penalty_weight_from_config():
 
 
 def test_deal_islands_keeps_handed_over_starts_in_island_zero():
-    """Random start r belongs to island r mod n; the given starts (origin 1) to island 0 alone;
-    each island's chains are the distinct best of its own starts."""
+    """The distinct best random starts are dealt round robin; the given starts (origin 1) can
+    only become chains of island 0, in place of its worst own chains."""
     from seatvib.fit import _deal_islands
 
     # 8 random starts, then 2 given starts that are the best of all
     merit = np.array([5.0, 4.0, 3.0, 2.0, 1.5, 6.0, 7.0, 8.0, 0.1, 0.2])
     origin = np.array([0] * 8 + [1, 1])
     el, islands = _deal_islands(merit, origin, 4, 8)
-    assert [g.tolist() for g in islands] == [[0, 1], [2, 3], [4, 5], [6, 7]]
-    # island 0 owns random starts 0 and 4 plus both given ones: its best two are the given ones
+    assert [g.tolist() for g in islands] == [[0, 4], [1, 5], [2, 6], [3, 7]]
+    # random starts by merit: 4, 3, 2, 1, 0, 5, 6, 7 -> island 0 had 4 and 0; the given ones
+    # (merits 0.1, 0.2) take both of its places, and no other island sees them
     assert el[islands[0]].tolist() == [8, 9]
-    # the others only their own random starts (1, 5), (2, 6), (3, 7), best first
-    assert el[islands[1]].tolist() == [1, 5]
+    assert el[islands[1]].tolist() == [3, 5]
     assert el[islands[2]].tolist() == [2, 6]
-    assert el[islands[3]].tolist() == [3, 7]
-    # fewer distinct end points than chains: the island repeats its best; more islands than
-    # chains: one chain per island
-    el, islands = _deal_islands(np.array([1.0, 1.0, 1.0, 1.0]), np.zeros(4, dtype=int), 2, 4)
-    assert el.tolist() == [0, 0, 1, 1]
-    el, islands = _deal_islands(np.arange(6.0), np.zeros(6, dtype=int), 8, 3)
-    assert len(islands) == 3 and el.tolist() == [0, 1, 2]
+    assert el[islands[3]].tolist() == [1, 7]
+    # without given starts: the distinct best of all, round robin (one basin, one chain)
+    el, islands = _deal_islands(np.array([1.0, 1.0, 3.0, 2.0]), np.zeros(4, dtype=int), 2, 4)
+    assert el.tolist() == [0, 3, 2] and [g.tolist() for g in islands] == [[0, 2], [1]]
+    # a given start worse than island 0's own chains does not replace them
+    el, islands = _deal_islands(np.array([1.0, 2.0, 3.0, 9.0]), np.array([0, 0, 0, 1]), 3, 3)
+    assert el.tolist() == [0, 1, 2]

@@ -1212,10 +1212,9 @@ class ConvergedSettings:
     stall_rounds : an island whose best merit has not improved by ``stall_tol`` (relative) for
         this many rounds, while it is more than 1 % above the best of all islands, restarts from
         new random starts (``n_starts / hop_islands`` of them).
-    hop_islands : the random starts are dealt into this many islands (start i to island
-        i mod hop_islands); each island starts its hop_chains / hop_islands chains from the best
-        distinct end points of its own starts and searches independently. Starts handed over from
-        another search (the Eq 15 search's seeds) go to island 0 only.
+    hop_islands : the chains (the distinct best end points of the random starts) are dealt
+        into this many islands (chain i to island i mod hop_islands) that search independently.
+        Starts handed over from another search (the Eq 15 search's seeds) go to island 0 only.
     hop_replace : within an island, the fraction of its chains, the worst, moved each round to a
         copy of one of its best quarter ("go with the winners": the effort goes where the low
         basins are; a copy then leaves by its own kicks). 0 keeps every chain independent.
@@ -1303,34 +1302,36 @@ def _distinct_best(merit: np.ndarray, k: int, tol: float = 1e-3) -> np.ndarray:
 def _deal_islands(merit: np.ndarray, origin: np.ndarray, n_islands: int, n_chains: int):
     """Start chains of the islands from the multistart end points ``merit`` (R,).
 
-    Random start r (``origin == 0``) belongs to island r mod n_islands; given starts
-    (``origin == 1``: seeds handed over from another search) belong to island 0 only, so that
-    every other island reaches its basins from random starts alone and an island confirming
-    the best basin is independent evidence. Each island takes the ``n_chains // n_islands``
-    distinct best end points of its own starts (repeated if it has fewer distinct ones).
+    The ``n_chains`` distinct best end points of the random starts (``origin == 0``) are dealt
+    round robin, chain j to island j mod n_islands. Given starts (``origin == 1``: seeds handed
+    over from another search, e.g. the single-objective optima given to the Eq 15 search) go to
+    island 0 alone: its chains are the distinct best of its own share and of the given starts.
+    The other islands thus reach their basins from random starts only, and an island confirming
+    the best basin is evidence independent of the hand-over.
     Returns (chain start indices into ``merit``, [chain indices of each island]).
     """
-    n_isl = max(1, min(int(n_islands), int(n_chains)))
-    per = max(1, int(n_chains) // n_isl)
-    home = np.arange(len(merit)) % n_isl
-    home[np.asarray(origin) == 1] = 0
-    parts = []
-    for i in range(n_isl):
-        own = np.flatnonzero(home == i)
-        if own.size == 0:
-            own = np.flatnonzero(home == 0)
-        e = own[_distinct_best(merit[own], per)]
-        parts.append(np.resize(e, per) if e.size else own[np.arange(per) % own.size])
-    return np.concatenate(parts), [np.arange(i * per, (i + 1) * per) for i in range(n_isl)]
+    origin = np.asarray(origin)
+    rand = np.flatnonzero(origin != 1)
+    el = rand[_distinct_best(merit[rand], n_chains)]
+    n_c = len(el)
+    n_isl = max(1, min(int(n_islands), n_c))
+    islands = [np.arange(i, n_c, n_isl) for i in range(n_isl)]
+    given = np.flatnonzero(origin == 1)
+    if given.size and n_c:
+        g0 = islands[0]
+        cand = np.concatenate([el[g0], given])
+        pick = cand[_distinct_best(merit[cand], len(g0))]
+        el[g0[:len(pick)]] = pick
+    return el, islands
 
 
 def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
             extra_u: np.ndarray | None = None) -> SearchResult:
     """Multistart LM, then parallel basin hopping (Metropolis chains over local minima) in islands.
 
-    The random starts are dealt into ``st.hop_islands`` islands, and each island starts its
-    ``hop_chains / hop_islands`` chains from the distinct best end points of its own share; the
-    given starts ``extra_u`` go to island 0 alone. Within an island, each round the worst
+    The distinct best end points of the random starts are dealt into ``st.hop_islands``
+    islands; the given starts ``extra_u`` go to island 0 alone (:func:`_deal_islands`). Within
+    an island, each round the worst
     ``hop_replace`` of the chains restart from copies of its best quarter (go with the winners);
     an island whose best has not improved for ``stall_rounds`` rounds while it sits more than 1 %
     above the best of all islands starts afresh from new random starts. The search stops when
@@ -1347,7 +1348,7 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     tr = lm_batched(merit, u0, max_iter=st.max_iter)
     U_all, F_all, O_all = [tr.u], [tr.merit], [origin]
     n_it = int(tr.n_iter.sum())
-    el, islands = _deal_islands(tr.merit, origin, min(st.hop_islands, st.n_starts), st.hop_chains)
+    el, islands = _deal_islands(tr.merit, origin, st.hop_islands, st.hop_chains)
     cu, cf = tr.u[el].copy(), tr.merit[el].copy()
     n_c, k = len(cu), st.hop_children
     n_pert = min(st.hop_coords, U)
