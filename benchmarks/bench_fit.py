@@ -10,7 +10,9 @@ In one run, on the same data (Boileau, Table 1) and the paper's own bounds (``fi
    ``scipy.optimize.least_squares`` (trust-region reflective, the same analytic Jacobian, one
    start at a time) and CMA-ES (``cma``, population evaluated in one batched FRF call, the same
    number of merit evaluations as the LM used): the best J3 and the median J3 reached, and time.
-3. The ensemble (``seatvib.fit.ensemble``, config ``fit.ensemble``) of the physical refit: time.
+3. The physical fit (``fit_converged`` with ``fit.physical``, the default refit) and the ensemble
+   (``seatvib.fit.ensemble``, config ``fit.ensemble``) around it: J reached and time, and their sum
+   against the 60 s target for the whole converged fit.
 
 Timing protocol: benchmarks/timing.py (set-up outside the timed region, a warm-up, the same
 number of runs per side, median with min-max, load noted). The whole fits are warmed up with a
@@ -122,11 +124,15 @@ def main():
     J_sp = t_sp.result
     J_cma = t_cma.result
 
-    # 3. ensemble of the physical refit (its own converged fit first, untimed)
+    # 3. the physical fit (the default refit, config fit.physical) and the ensemble around it
     pc = PhysicalConstraints.from_config(cfg["physical"], total)
-    phys = fit_converged(model, data, bounds, total, tiny_cs if args.smoke else cs, pc)
+    fit_converged(model, data, bounds, total, tiny_cs, pc)
+    t_ph = measure(lambda: fit_converged(model, data, bounds, total, tiny_cs if args.smoke else cs, pc),
+                   runs=args.runs, warmup=0)
+    phys = t_ph.result
     t_en = measure(lambda: ensemble(model, data, bounds, total, phys.theta, es, pc), runs=args.runs, warmup=0)
     en = t_en.result
+    whole = t_ph.median + t_en.median
 
     def js(J):
         return " / ".join(f"{v:.4g}" for v in J)
@@ -162,7 +168,17 @@ def main():
         "",
         f"Time ratio scipy / lm_batched: {ratio_text(t_sp, t_lm)}.",
         "",
-        "## Ensemble of the physical refit",
+        "## The physical fit (the default refit that drives the rides, `fit.physical`) and its ensemble",
+        "",
+        "| step | J1* / J2* / J3* | J1 / J2 / J3 of the refit | Eq 15 | time |",
+        "|---|---|---|---|---|",
+        f"| `fit_converged` with the physical rules | {js(phys.J_star)} | {js(phys.J)} | {phys.criterion:.4g} | "
+        f"{t_ph.text()} |",
+        "",
+        "Starts within 1 % of the best: " + ", ".join(f"{k} {d['n_within_1pct']}/{d['n_starts']} "
+                                                         f"({d['n_rounds']} rounds)" for k, d in phys.diagnostics.items()) + ".",
+        f"The whole converged fit of the default body (ideal point, Eq 15, ensemble; medians): {whole:.1f} s "
+        f"(target of issue 9 item 5: 60 s; {'met' if whole <= 60 else 'not met'}).",
         "",
         f"emcee, {es.n_walkers} walkers × ({es.n_burn} + {es.n_steps}) steps: {t_en.text()}; acceptance "
         f"{en.diagnostics['acceptance_fraction']:.2f}, autocorrelation time ≤ {en.diagnostics['autocorr_time_max_steps']:.3g} "
@@ -172,6 +188,12 @@ def main():
                  f"{t_cv.text()}, `fit_converged`, J3* {r_cv.J_star[2]:.4g}",
                  f"the paper's GA `fit_paper` ({ga.pop_size}×{ga.n_gen}): {t_ga.text()}, J3* {r_ga.J_star[2]:.4g}",
                  (t_ga, t_cv)),
+        "",
+        headline("the whole converged fit of the default body (physical rules: ideal point, Eq 15; then the ensemble)",
+                 f"{whole:.1f} s (fit {t_ph.text()}, ensemble {t_en.text()}), J3* {phys.J_star[2]:.4g}; target 60 s: "
+                 f"{'met' if whole <= 60 else 'not met'}",
+                 f"the paper's GA `fit_paper` ({ga.pop_size}×{ga.n_gen}, paper bounds, no physical rules): {t_ga.text()}",
+                 f"{whole / t_ga.median:.3g}× the GA's time (the GA timed in the same run)"),
         "",
         headline(f"one objective (J3) from {n_local} random starts, ≤ {it} iterations each",
                  f"{t_lm.text()}, `lm_batched`, best J3 {J_lm.min():.4g}",

@@ -207,24 +207,18 @@ def _committed_spread(root, bounds: str):
     return len(rows), v.max(axis=0) / v.min(axis=0)
 
 
-def test_committed_physical_fit_ideal_point_converged_over_six_seeds(root):
-    """The body every ride uses: six independent seeds of the physical fit give J1*, J2* and J3*
-    within 1 % (the committed table, which CI rebuilds from clean and diffs)."""
+def test_committed_physical_fit_converged_over_six_seeds(root):
+    """The body every ride uses: six independent seeds of the physical fit give J1*, J2*, J3* and
+    the Eq 15 value within 1 % (issue 9 item 1; the committed table, which CI rebuilds from clean
+    and diffs)."""
     n, spread = _committed_spread(root, "physical")
     assert n == 6
-    assert np.all(spread[:3] <= 1.01), spread
-
-
-@pytest.mark.xfail(strict=True, reason="issue 9 item 1: the Eq 15 search of one physical seed (3) stops with all "
-                   "eight islands in a basin 43 % above the other five (137.43 against 95.80)")
-def test_committed_physical_fit_eq15_converged_over_six_seeds(root):
-    n, spread = _committed_spread(root, "physical")
-    assert n == 6
-    assert spread[3] <= 1.01, spread
+    assert np.all(spread <= 1.01), spread
 
 
 @pytest.mark.xfail(strict=True, reason="on the paper's bounds alone the seeds still end in different basins "
-                   "(J2*: a lightly damped 20 Hz spike solution in some seeds, not in others; J1* in one seed)")
+                   "(J2*: 4153, a lightly damped 20 Hz spike, in seeds 1 and 3, 4666 in the others; J1*: 1.848e-5 "
+                   "in seed 2 against 1.659e-5)")
 def test_committed_paper_bounds_fit_converged_over_six_seeds(root):
     n, spread = _committed_spread(root, "paper")
     assert n == 6

@@ -716,3 +716,44 @@ def test_deal_islands_keeps_handed_over_starts_in_island_zero():
     # a given start worse than island 0's own chains does not replace them
     el, islands = _deal_islands(np.array([1.0, 2.0, 3.0, 9.0]), np.array([0, 0, 0, 1]), 3, 3)
     assert el.tolist() == [0, 1, 2]
+
+
+def test_check_physical_names_the_seat_on_either_side_and_scales_with_g():
+    """A link written [m2, seat] is named 'k (m2-seat)'; the static deflection is in metres and
+    proportional to the constraints' g; the mass rows give the range's own ends."""
+    model = model_from_dict({"name": "fork", "stht_output": "m2",
+                             "masses": [{"name": "m1", "value": 20.0}, {"name": "m2", "value": 30.0}],
+                             "links": [{"between": ["seat", "m1"], "k": {"name": "k1", "value": 5e4},
+                                        "c": {"name": "c1", "value": 1e3}},
+                                       {"between": ["m2", "seat"], "k": {"name": "k2", "value": 6e4},
+                                        "c": {"name": "c2", "value": 1e3}}]})
+    pc = PhysicalConstraints(max_static_deflection_m=0.05, min_damping_ratio_above_band=None)
+    df = check_physical(model, model.defaults, pc)
+    assert list(df["item"]) == ["k1 (seat-m1)", "k2 (m2-seat)"] and set(df["unit"]) == {"m"}
+    np.testing.assert_allclose(df["value"], [20.0 * G / 5e4, 30.0 * G / 6e4], rtol=1e-12)
+    moon = check_physical(model, model.defaults, PhysicalConstraints(max_static_deflection_m=0.05,
+                                                                      min_damping_ratio_above_band=None, g=1.62))
+    np.testing.assert_allclose(moon["value"], df["value"] * 1.62 / G, rtol=1e-12)
+    # a body that sags past the limit only under the stronger gravity
+    heavy = PhysicalConstraints(max_static_deflection_m=0.004, min_damping_ratio_above_band=None)
+    assert not check_physical(model, model.defaults, heavy)["ok"].all()
+    assert check_physical(model, model.defaults, PhysicalConstraints(
+        max_static_deflection_m=0.004, min_damping_ratio_above_band=None, g=1.62))["ok"].all()
+
+
+def test_is_physical_at_the_ends_of_ranges_and_above_the_upper_bounds():
+    """Exactly at a mass range's ends and at the bounds counts as inside; a little beyond does not."""
+    model = _chain()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pc = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=None,
+                             mass_ranges_kg={"m1": (25.0, 30.0)})
+    at_lo = model.defaults                                     # m1 = 25 kg, the range's lower end
+    at_hi = model.defaults.copy()
+    at_hi[:2] = [30.0, 30.0]
+    assert is_physical(model, np.vstack([at_lo, at_hi]), pc, b).all()
+    above = model.defaults.copy()
+    above[3] = b.upper[3] * 1.01                               # k2 1 % above its upper bound
+    assert not is_physical(model, above, None, b)[0]
+    below_range = model.defaults.copy()
+    below_range[:2] = [24.99, 35.01]
+    assert not is_physical(model, below_range, pc)[0]

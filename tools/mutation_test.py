@@ -9,7 +9,7 @@
 Each module is mutated alone and checked against the test files that exercise it (``TESTS`` below;
 the workflow, report, study and CLI tests are left out: they are slow and test the glue). Work happens
 in a scratch copy, ``build/mutation/<module>/`` (git-ignored): the checkout's ``src/``, ``tests/``,
-``resources/``, ``config/``, ``workflow/schemas/`` and ``pyproject.toml`` with a ``[tool.mutmut]`` section added.
+``resources/``, ``config/``, ``workflow/schemas/``, ``results/tables/`` and ``pyproject.toml`` with a ``[tool.mutmut]`` section added.
 mutmut runs there with one worker (``--max-children 1``: the tests share the machine); its results are
 kept, so a second run re-tests only mutants whose function or tests changed.
 
@@ -112,6 +112,8 @@ def prepare(module: str, work: Path, tests: list[str]) -> None:
     for name in ("src", "tests", "resources", "config"):   # config: the vehicle scenarios read config.yaml
         _copytree(ROOT / name, work / name)
     _copytree(ROOT / "workflow" / "schemas", work / "workflow" / "schemas")
+    # the committed tables: tests of fit's six-seed convergence read results/tables/fit_convergence.csv
+    _copytree(ROOT / "results" / "tables", work / "results" / "tables")
     if module in NUMBA_JITTED:
         _mark_jitted(work / "src" / "seatvib" / f"{module}.py", NUMBA_JITTED[module])
     toml = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
@@ -121,7 +123,7 @@ def prepare(module: str, work: Path, tests: list[str]) -> None:
 [tool.mutmut]
 source_paths = ["src"]
 only_mutate = ["src/seatvib/{module}.py"]
-also_copy = ["resources", "workflow", "config"]
+also_copy = ["resources", "workflow", "config", "results"]
 pytest_add_cli_args_test_selection = {lst(tests)}
 pytest_add_cli_args = {lst(["-p", "no:cacheprovider", "-p", "no:randomly", "-q", *PYTEST_EXTRA.get(module, [])])}
 use_git_change_detection = false
