@@ -757,3 +757,124 @@ def test_is_physical_at_the_ends_of_ranges_and_above_the_upper_bounds():
     below_range = model.defaults.copy()
     below_range[:2] = [24.99, 35.01]
     assert not is_physical(model, below_range, pc)[0]
+
+
+# ----------------------------------------------------------------- against survivors of the fit mutation sample
+def test_search_counts_every_lm_iteration_and_stops_once_all_islands_confirm(monkeypatch):
+    """n_lm_iterations is the sum of the iterations of every LM run of the search; a body with one
+    basin is confirmed by both islands at once, so the search stops after stall_rounds rounds;
+    islands of 4 chains copy their winners (hop_replace) without error."""
+    import seatvib.fit as fit_mod
+    from seatvib.fit import ParamMap, _Merit, _Residuals, _search
+
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    mer = _Merit(ParamMap(model, b, 60.0), _Residuals(model, data), "J3")
+    counted = []
+    real = fit_mod.lm_batched
+
+    def counting(*a, **k):
+        tr = real(*a, **k)
+        counted.append(int(tr.n_iter.sum()))
+        return tr
+
+    monkeypatch.setattr(fit_mod, "lm_batched", counting)
+    st = ConvergedSettings(n_starts=16, max_iter=40, hop_chains=8, hop_children=2, hop_rounds=9, hop_coords=1,
+                           stall_rounds=3, hop_islands=2, hop_confirm=2, polish_top=2, polish_iter=60, slsqp_top=0)
+    sr = _search(mer, np.random.default_rng(4), st)
+    assert sr.n_lm_iterations == sum(counted) > 0
+    assert sr.n_rounds == 3   # (with "more than hop_confirm islands" it would run all 9 rounds)
+
+
+def test_eq15_diagnostics_name_the_ideal_point_updates(sdof_fit):
+    _, _, _, fit = sdof_fit
+    assert fit.diagnostics["eq15"]["ideal_point_updates"] in (0, 1, 2)
+    assert all(d["n_lm_iterations"] >= d["n_starts"] for d in fit.diagnostics.values())
+
+
+def test_is_physical_at_the_lower_bounds_and_the_band_edge_of_the_damping_rule():
+    model = _chain()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    th = model.defaults.copy()
+    th[4] = b.lower[4]                                          # c1 exactly on its lower bound
+    assert is_physical(model, th, None, b)[0]
+    # a lightly damped mode at about 25 Hz: ruled by the above-band rule (20 Hz), not by the in-band one
+    stiff = np.array([25.0, 35.0, 8e4, 4.0e5, 150.0, 20.0])
+    from seatvib.frf import modes
+
+    md = modes(model, stiff)
+    top = md[md["kind"] == "oscillatory"].iloc[-1]
+    assert 20.0 < top["natural_frequency_hz"] < 30.0 and top["damping_ratio"] < 0.2
+    above_only = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=0.2)
+    in_band_only = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=None,
+                                       min_damping_ratio_in_band=0.01)
+    assert not is_physical(model, stiff, above_only)[0]
+    assert is_physical(model, stiff, in_band_only)[0] == bool(check_physical(model, stiff, in_band_only)["ok"].all())
+
+
+def test_physical_constraints_from_config_reads_both_damping_rules():
+    pc = PhysicalConstraints.from_config({"min_damping_ratio_above_band": 0.3, "min_damping_ratio_in_band": 0.1}, 60.0)
+    assert pc.min_damping_ratio_above_band == 0.3 and pc.min_damping_ratio_in_band == 0.1
+
+
+def test_ensemble_settings_accept_one_where_one_is_the_least():
+    es = EnsembleSettings.from_config({"thin": 1, "map_iter": 1, "n_burn": 1})
+    assert (es.thin, es.map_iter, es.n_burn) == (1, 1, 1)
+
+
+def test_ensemble_is_reproducible_and_reports_its_autocorrelation(chain_ensemble):
+    model, data, b, e = chain_ensemble
+    again = ensemble(model, data, b, 60.0, model.defaults, EnsembleSettings(**ENS))
+    np.testing.assert_array_equal(again.draws, e.draws)
+    assert np.isfinite(e.diagnostics["autocorr_time_max_steps"]) and e.diagnostics["autocorr_time_max_steps"] > 0
+    bd = e.bands(F[:3])
+    np.testing.assert_allclose(bd["dpmi_n_s_per_m_q500"], np.quantile(body_frf(model, e.draws, F[:3]).dpmi, 0.5, axis=0),
+                               rtol=1e-12)
+
+
+def test_measured_data_keeps_the_standard_deviations():
+    import pandas as pd
+
+    df = pd.DataFrame({"frequency_hz": [1.0, 2.0], "stht": [1.0, 1.1], "stht_sd": [0.05, 0.06]})
+    d = MeasuredData.from_frame(df, "x")
+    np.testing.assert_array_equal(d.sd["stht"], [0.05, 0.06])
+
+
+def test_random_starts_spread_over_the_bounds():
+    from seatvib.fit import ParamMap
+
+    model = _chain()
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pm = ParamMap(model, b, 60.0)
+    th, _ = pm(pm.random(np.random.default_rng(0), 4000))
+    x = np.log(th[:, 2:])
+    s = (x - np.log(b.lower[2:])) / (np.log(b.upper[2:]) - np.log(b.lower[2:]))
+    # log-uniform over the bounds: the mean of s is 1/2, its quartiles 1/4 and 3/4
+    np.testing.assert_allclose(s.mean(axis=0), 0.5, atol=0.03)
+    np.testing.assert_allclose(np.quantile(s, [0.25, 0.75], axis=0), [[0.25] * 4, [0.75] * 4], atol=0.03)
+
+
+def test_to_u_clips_a_mass_above_its_range_onto_it():
+    from seatvib.fit import ParamMap
+
+    model = _chain()
+    b = Bounds.from_config(model, {**BOUNDS_CFG, "overrides": {"m1": [5.0, 30.0]}})
+    pm = ParamMap(model, b, 60.0)
+    th = model.defaults.copy()
+    th[:2] = [45.0, 15.0]                                         # m1 above its 30 kg bound
+    back, _ = pm(pm.to_u(th))
+    assert back[0, 0] == pytest.approx(30.0, rel=1e-9) and back[0, :2].sum() == pytest.approx(60.0)
+
+
+def test_loglik_hessian_is_the_gauss_newton_sum():
+    model, data, pm, mer, u, _ = _merit_setup("loglik", "log")
+    f, g, H = mer(u)
+    theta, Jt, ds, d2s = pm.full(u)
+    parts = mer.res.terms(theta, Jt)
+    Hs = sum((0.5 * nf / Ji)[:, None, None] * Hi for Ji, gi, Hi, nf in parts.values())
+    gs = sum((0.5 * nf / Ji)[:, None] * gi for Ji, gi, Hi, nf in parts.values())
+    want = Hs * ds[:, :, None] * ds[:, None, :]
+    idx = np.arange(u.shape[1])
+    want[:, idx, idx] += np.maximum(gs * d2s, 0.0)
+    np.testing.assert_allclose(H, want, rtol=1e-10)
