@@ -1381,3 +1381,96 @@ equivalents:
   mutated: return out.reshape(None).item() if b.ndim == 0 else out.reshape(b.shape)
   reason: for a 0-d band out holds one value; ndarray.reshape(None) returns it unchanged and .item() gives the same
     float as after reshape(()).
+
+- module: fit
+  function: _endpoints
+  mutant: seatvib.fit.x__endpoints__mutmut_15
+  original: feas = is_physical(merit.pmap.model, theta, constraints, bounds) & np.all(np.isfinite(J[:, [i for i, k in
+    enumerate(RESPONSES) if k in merit.res.data.values]]), axis=1)
+  mutated: feas = is_physical(merit.pmap.model, theta, constraints, None) & np.all(np.isfinite(J[:, [i for i, k in enumerate(RESPONSES)
+    if k in merit.res.data.values]]), axis=1)
+  reason: every end point is ParamMap(u), which lies within the bounds by construction (sin map of each k, c coordinate
+    onto [lo, hi]; masses projected into their ranges); is_physical's own bound check, tolerant by 1e-12, cannot fail
+    on them.
+- module: fit
+  function: _search
+  mutant: seatvib.fit.x__search__mutmut_101
+  original: jump = (rng.uniform(size=len(kids)) < 0.5)[:, None]
+  mutated: jump = (rng.uniform(size=len(kids)) <= 0.5)[:, None]
+  reason: u < 0.5 and u <= 0.5 differ only for a uniform draw of exactly 0.5 (probability 2**-53 per child); the same
+    children otherwise.
+- module: fit
+  function: _search
+  mutant: seatvib.fit.x__search__mutmut_62
+  original: istall = np.zeros(n_isl, dtype=int)
+  mutated: istall = np.zeros(n_isl, dtype=None)
+  reason: 'a float array of stall counts: adding 1 and comparing with stall_rounds give the same decisions as integers
+    (counts far below 2**53).'
+- module: fit
+  function: body_summary
+  mutant: seatvib.fit.x_body_summary__mutmut_57
+  original: m = np.einsum("nii->ni", M)
+  mutated: m = np.einsum("NII->NI", M)
+  reason: 'einsum subscripts are labels: ''NII->NI'' is the same diagonal extraction as ''nii->ni''.'
+- module: fit
+  function: lm_batched
+  mutant: seatvib.fit.x_lm_batched__mutmut_36
+  original: n_iter = np.zeros(S, dtype=int)
+  mutated: n_iter = np.zeros(S, dtype=None)
+  reason: 'a float array of iteration counts: += 1 and the callers'' int(n_iter.sum()) are exact for counts far below
+    2**53; nothing indexes with it.'
+- module: fit
+  function: pareto_front
+  mutant: seatvib.fit.x_pareto_front__mutmut_54
+  original: ("n_gen", n_gen), seed=seed, verbose=False)
+  mutated: ("n_gen", n_gen), seed=seed, verbose=None)
+  reason: 'pymoo only tests verbose for truth (Display(verbose=...), if self.verbose): None and False behave alike.'
+- module: fit
+  function: read_measured
+  mutant: seatvib.fit.x_read_measured__mutmut_64
+  original: near = [k for k in known if k.lower() == c.lower().replace(" ", "_")] or difflib.get_close_matches(c, known,
+    1, 0.8)
+  mutated: near = [k for k in known if k.lower() == c.lower().replace(" ", "_")] or difflib.get_close_matches(c, known,
+    2, 0.8)
+  reason: 'only near[0] is used, and difflib.get_close_matches returns its matches best first: asking for 2 gives the
+    same first one.'
+- module: fit
+  function: Ensemble.identifiable
+  mutant: seatvib.fit.xǁEnsembleǁidentifiable__mutmut_36
+  original: b = prior[col].to_numpy(float) if col in prior else np.full(1, np.nan)
+  mutated: b = prior[col].to_numpy(float) if col in prior else np.full(None, np.nan)
+  reason: 'unreachable: the prior and posterior tables have the same columns (the parameters and the same body_summary
+    of each), so col in prior always holds.'
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_127
+  original: th0 = fmap(Mapped(np.asarray(base.defaults, dtype=float)[None]), eff.start[None]).theta[0]
+  mutated: th0 = fmap(Mapped(np.asarray(base.defaults, dtype=None)[None]), eff.start[None]).theta[0]
+  reason: base.defaults is already a float array; np.asarray(..., dtype=None) returns the same values.
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_129
+  original: th0 = fmap(Mapped(np.asarray(base.defaults, dtype=float)[None]), eff.start[None]).theta[0]
+  mutated: th0 = fmap(Mapped(np.asarray(base.defaults, )[None]), eff.start[None]).theta[0]
+  reason: base.defaults is already a float array; np.asarray without dtype returns the same values.
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_39
+  original: '[{"name": "m_v", "label": "Viscera", "value": 1.0, "unit": "kg", "source": "effect parameter"}],'
+  mutated: '[{"name": "m_v", "label": "Viscera", "value": 2.0, "unit": "kg", "source": "effect parameter"}],'
+  reason: 'a value of the extended model''s template only: model.with_values(th0) two statements later replaces every
+    value (m_v from the body at the effect''s start values).'
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_66
+  original: '[_link(host, "m_v", "k_v", "c_v", 3000.0, 50.0)],'
+  mutated: '[_link(host, "m_v", "k_v", "c_v", 3001.0, 50.0)],'
+  reason: 'a value of the extended model''s template only: model.with_values(th0) two statements later replaces every
+    value (k_v from the effect''s start frequency).'
+- module: effects
+  function: _bind_visceral
+  mutant: seatvib.effects.x__bind_visceral__mutmut_67
+  original: '[_link(host, "m_v", "k_v", "c_v", 3000.0, 50.0)],'
+  mutated: '[_link(host, "m_v", "k_v", "c_v", 3000.0, 51.0)],'
+  reason: 'a value of the extended model''s template only: model.with_values(th0) two statements later replaces every
+    value (c_v from the effect''s start damping ratio).'

@@ -332,6 +332,8 @@ def test_identifiability_of_a_one_mass_body_by_direct_differences():
     assert df["rel_sd_linearised"].iloc[0] == 0.0                    # the mass is not free
     np.testing.assert_allclose(df["sensitivity"].to_numpy()[1:], np.linalg.norm(J, axis=0), rtol=1e-6)
     assert list(df["value"]) == list(th) and list(df["at_bound"]) == ["", "", ""]
+    np.testing.assert_array_equal(df["lower_bound"], b.lower)
+    np.testing.assert_array_equal(df["upper_bound"], b.upper)
     assert df.attrs["n_residuals"] == 3 * F.size
 
 
@@ -878,3 +880,30 @@ def test_loglik_hessian_is_the_gauss_newton_sum():
     idx = np.arange(u.shape[1])
     want[:, idx, idx] += np.maximum(gs * d2s, 0.0)
     np.testing.assert_allclose(H, want, rtol=1e-10)
+
+
+def test_islands_copy_their_winners():
+    """One island of 8 chains: each round its worst quarter restarts from copies of its best
+    quarter (hop_replace); the search runs every round and keeps a finite best."""
+    from seatvib.fit import ParamMap, _Merit, _Residuals, _search
+
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    mer = _Merit(ParamMap(model, b, 60.0), _Residuals(model, data), "J3")
+    st = ConvergedSettings(n_starts=40, max_iter=3, hop_chains=8, hop_children=1, hop_rounds=2, hop_coords=1,
+                           stall_rounds=5, hop_islands=1, hop_confirm=1, polish_top=1, polish_iter=3, slsqp_top=0)
+    sr = _search(mer, np.random.default_rng(0), st)
+    assert sr.n_rounds == 2 and np.isfinite(sr.merit).any()
+    assert np.sum(sr.origin == 2) == 2 * 8
+
+
+def test_identifiable_ratio_of_a_narrow_prior():
+    """A parameter whose prior is narrower than e in ln (m1 within 25-35 kg) still gets its ratio."""
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, {**BOUNDS_CFG, "overrides": {"m1": [25.0, 35.0]}})
+    e = ensemble(model, data, b, 60.0, model.defaults, EnsembleSettings(**ENS))
+    row = e.identifiable().set_index("quantity").loc["m1"]
+    assert 0 < row["prior_width_ln"] < 1
+    assert row["ratio"] == pytest.approx(row["posterior_width_ln"] / row["prior_width_ln"], rel=1e-12)
