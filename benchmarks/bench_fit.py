@@ -140,8 +140,8 @@ def main():
     lines = [
         "# Benchmark: converged fit vs the paper's GA" + (" (smoke)" if args.smoke else ""),
         "",
-        f"Machine: {load_note(args.load_start)}. Final figures are to be measured on a quiet machine: this one is "
-        "shared. The sides of each comparison are timed interleaved (benchmarks/timing.py).",
+        f"Machine: {load_note(args.load_start)}. The sides of each comparison are timed interleaved "
+        "(benchmarks/timing.py).",
         "",
         "## The whole fit (J1*, J2*, J3*, then Eq 15), paper bounds (`fit.bounds`)",
         "",
