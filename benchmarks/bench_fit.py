@@ -133,6 +133,8 @@ def main():
     t_en = measure(lambda: ensemble(model, data, bounds, total, phys.theta, es, pc), runs=args.runs, warmup=0)
     en = t_en.result
     whole = t_ph.median + t_en.median
+    target_s = 60.0   # issue 9 item 5: the whole converged fit
+    verdict = "met" if whole <= target_s else "not met"
 
     def js(J):
         return " / ".join(f"{v:.4g}" for v in J)
@@ -178,7 +180,7 @@ def main():
         "Starts within 1 % of the best: " + ", ".join(f"{k} {d['n_within_1pct']}/{d['n_starts']} "
                                                          f"({d['n_rounds']} rounds)" for k, d in phys.diagnostics.items()) + ".",
         f"The whole converged fit of the default body (ideal point, Eq 15, ensemble; medians): {whole:.1f} s "
-        f"(target of issue 9 item 5: 60 s; {'met' if whole <= 60 else 'not met'}).",
+        f"(target of issue 9 item 5: {target_s:.0f} s; {verdict}).",
         "",
         f"emcee, {es.n_walkers} walkers × ({es.n_burn} + {es.n_steps}) steps: {t_en.text()}; acceptance "
         f"{en.diagnostics['acceptance_fraction']:.2f}, autocorrelation time ≤ {en.diagnostics['autocorr_time_max_steps']:.3g} "
@@ -190,8 +192,8 @@ def main():
                  (t_ga, t_cv)),
         "",
         headline("the whole converged fit of the default body (physical rules: ideal point, Eq 15; then the ensemble)",
-                 f"{whole:.1f} s (fit {t_ph.text()}, ensemble {t_en.text()}), J3* {phys.J_star[2]:.4g}; target 60 s: "
-                 f"{'met' if whole <= 60 else 'not met'}",
+                 f"{whole:.1f} s (fit {t_ph.text()}, ensemble {t_en.text()}), J3* {phys.J_star[2]:.4g}; "
+                 f"target {target_s:.0f} s: {verdict}",
                  f"the paper's GA `fit_paper` ({ga.pop_size}×{ga.n_gen}, paper bounds, no physical rules): {t_ga.text()}",
                  f"{whole / t_ga.median:.3g}× the GA's time (the GA timed in the same run)"),
         "",

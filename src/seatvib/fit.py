@@ -1331,8 +1331,8 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
 
     The distinct best end points of the random starts are dealt into ``st.hop_islands``
     islands; the given starts ``extra_u`` go to island 0 alone (:func:`_deal_islands`). Within
-    an island, each round the worst
-    ``hop_replace`` of the chains restart from copies of its best quarter (go with the winners);
+    an island, each round the worst ``hop_replace`` of the chains restart from copies of its
+    best quarter (go with the winners);
     an island whose best has not improved for ``stall_rounds`` rounds while it sits more than 1 %
     above the best of all islands starts afresh from new random starts. The search stops when
     ``hop_confirm`` islands, searching independently, have each reached the best basin (their
