@@ -501,6 +501,42 @@ equivalents:
   reason: read_table leaves wk_factor_x1000 numeric (it checks it positive); an int64 column divided by 1000.0 gives the same
     float64 values as converting it to float first (integers below 2**53 convert exactly).
 
+- module: comfort
+  function: _fitted_section
+  mutant: seatvib.comfort.x__fitted_section__mutmut_65
+  original: extra = (_LS_TAPS - 1) - p_d.size
+  mutated: extra = (_LS_TAPS - 2) - p_d.size
+  reason: 'extra becomes 1 instead of 2, so p_all has 5 poles for the 6 zeros of the 7-tap numerator; the one caller,
+    _sos_cached, passes it to signal.zpk2sos, whose digital pairing (''nearest'') first pads the shorter of z and p with
+    zeros at the origin, giving the same 6 poles in the same order, hence the same sos array (checked equal for all five
+    weightings at fs = 10 ... 5000 Hz); the stability check on |p| < 1 is unaffected by a missing pole at 0.'
+
+- module: comfort
+  function: _fitted_section
+  mutant: seatvib.comfort.x__fitted_section__mutmut_68
+  original: p_all = np.concatenate([p_d, np.zeros(extra)]) if extra > 0 else p_d
+  mutated: p_all = np.concatenate([p_d, np.zeros(extra)]) if (extra > 0) or True else p_d
+  reason: 'extra = _LS_TAPS - 1 - p_d.size = 6 - 4 = 2 for every weighting (the fitted part is always the low-pass times
+    the a-v transition, 4 poles), so the condition is already true and the else branch is never taken.'
+
+- module: comfort
+  function: _running_ms_last
+  mutant: seatvib.comfort.x__running_ms_last__mutmut_30
+  original: 'np.maximum(ms, 0.0, out=ms)          # round-off of the difference can go a hair below 0'
+  mutated: 'np.maximum(ms, 0.0, out=None)          # round-off of the difference can go a hair below 0'
+  reason: 'the clip never changes a value: every caller passes a2 = a * a >= 0, np.cumsum adds sequentially and a rounded
+    sum s + x with x >= 0 is never below s, so c is non-decreasing and each c[k] - c[k-m] (larger minus smaller) rounds
+    to a value >= 0 (+0.0 when equal), as does c[m-1]; dividing by m keeps the sign. With overflow (a^2 = inf) the
+    inf - inf NaN passes np.maximum unchanged, so the original returns NaN too. (No negative difference found in 200
+    random Cauchy records of 5000 samples, m = 1, 7, 100, 999.)'
+
+- module: comfort
+  function: weight_signal
+  mutant: seatvib.comfort.x_weight_signal__mutmut_95
+  original: spec = sp_fft.rfft(rows[lo:hi], n=nfft, axis=-1)
+  mutated: spec = sp_fft.rfft(rows[lo:hi], n=nfft, )
+  reason: scipy.fft.rfft's default axis is -1, the axis passed explicitly.
+
 - module: effects
   function: _append
   mutant: seatvib.effects.x__append__mutmut_13

@@ -450,3 +450,125 @@ def test_weighting_response_message_for_other_weightings():
     with pytest.raises(ValueError) as e:
         cm.weighting_response(-1.0, "Wd")
     assert str(e.value) == "freq_hz must be finite and >= 0 Hz"
+
+
+# ----------------------------------------------------------------- seeded sample (seed 4)
+@pytest.mark.parametrize("fs, printed_pct", [(200.0, 2.0), (256.0, 1.2), (400.0, 0.43), (500.0, 0.46),
+                                             (1000.0, 0.16)])
+def test_iir_wk_meets_the_measured_errors_of_the_module_doc(cold, fs, printed_pct):
+    """The module doc prints the measured complex error of the IIR Wk from 0.05 Hz to min(0.3 fs, 100 Hz):
+    2.0 % at 200 Hz, 1.2 % at 256 Hz, 0.43 % at 400 Hz, 0.46 % at 500 Hz, 0.16 % at 1 kHz. The design
+    does at least that well (to half a unit of the printed last digit)."""
+    f = np.geomspace(0.05, min(0.3 * fs, 100.0), 2000)
+    _, h = signal.sosfreqz(cm.weighting_sos(fs, "Wk"), worN=f, fs=fs)
+    half_unit = 0.5 * 10.0 ** -(len(str(printed_pct).split(".")[1]))
+    assert 100 * np.max(np.abs(h / cm.wk_response(f) - 1)) <= printed_pct + half_unit
+
+
+def test_metrics_of_more_records_than_samples_per_record():
+    """40 short records of 20 samples (1 s at 20 Hz, one MTVV window): each row's ratios are those of
+    the row alone (crest factor, MTVV / a_w, VDV / (a_w T^1/4) from the single-purpose functions)."""
+    fs = 20.0
+    rng = np.random.default_rng(11)
+    a = rng.normal(size=(40, 20)) * np.linspace(0.5, 2.0, 40)[:, None]
+    r = cm.evaluation_ratios(a, fs)
+    rms = cm.weighted_rms(a)
+    np.testing.assert_allclose(r["crest_factor"], cm.crest_factor(a), rtol=1e-12)
+    np.testing.assert_allclose(r["mtvv_ratio"], cm.mtvv(a, fs) / rms, rtol=1e-12)
+    np.testing.assert_allclose(r["vdv_ratio"], cm.vdv(a, fs) / (rms * 1.0 ** 0.25), rtol=1e-12)
+
+
+def test_fft_weighting_of_more_records_than_samples_is_row_by_row():
+    """The weighting is applied to each record (row) alone: 40 records of 16 samples."""
+    fs = 200.0
+    x = np.random.default_rng(12).normal(size=(40, 16))
+    out = cm.weight_signal(x, fs)
+    for i in range(x.shape[0]):
+        np.testing.assert_allclose(out[i], cm.weight_signal(x[i], fs), rtol=1e-12, atol=1e-15)
+
+
+def test_sample_time_messages_and_the_uniformity_tolerance():
+    with pytest.raises(ValueError) as e:
+        cm.evaluate_record({"z": np.ones(1)}, t_s=[0.0])
+    assert str(e.value) == "t_s must hold at least 2 finite sample times in s"
+    with pytest.raises(ValueError) as e:
+        cm.evaluate_record({"z": np.ones(10)}, t_s=np.where(np.arange(10) == 3, np.nan, np.arange(10) / 10.0))
+    assert str(e.value) == "t_s must hold at least 2 finite sample times in s"
+    fs, n = 200.0, 1000
+    t = np.arange(n) / fs                        # float round-off of the steps (~1e-13 relative): uniform
+    assert cm.evaluate_record({"z": np.sin(t)}, t_s=t)["evaluated_s"].iloc[0] == pytest.approx(n / fs, rel=1e-9)
+    jitter = t.copy()
+    jitter[500] += 3e-6 / fs                     # one step 3 ppm long, the next 3 ppm short: not uniform
+    with pytest.raises(ValueError, match=r"^t_s must be uniformly increasing \(s\)"):
+        cm.evaluate_record({"z": np.sin(t)}, t_s=jitter)
+
+
+def test_comfort_metrics_uses_the_chosen_method():
+    fs = 400.0
+    x = np.random.default_rng(13).normal(0.0, 0.5, 4000)
+    m = cm.comfort_metrics(x, fs, method="iir")
+    aw = cm.weight_signal(x, fs, method="iir")
+    assert m["aw_m_s2"] == pytest.approx(np.sqrt(np.mean(aw**2)), rel=1e-12)
+    assert m["vdv_m_s175"] == pytest.approx(cm.vdv(aw, fs), rel=1e-12)
+    with pytest.raises(ValueError, match=r"^fs_hz=100 Hz is below 200 Hz, where the IIR Wk design is not valid"):
+        cm.comfort_metrics(x, 100.0, method="iir")           # the FFT method would only warn here
+
+
+def test_crest_factor_checks_name_the_argument():
+    with pytest.raises(ValueError, match=r"^aw_m_s2 must be a numeric array; got list$"):
+        cm.crest_factor(["a", "b"])
+    with pytest.raises(ValueError, match=r"^axis=2 is out of range for aw_m_s2 with shape \(2, 3\)$"):
+        cm.crest_factor(np.ones((2, 3)), axis=2)
+
+
+def test_every_row_reports_the_evaluated_duration_after_settling():
+    acc, fs = _record(n=4000, fs=200.0)                                # 20 s
+    df = cm.evaluate_record(acc, fs, settle_s=5.0, motion_sickness=True)
+    assert len(df) == 5 and (df["evaluated_s"] == 15.0).all()
+    with pytest.raises(ValueError) as e:
+        cm.evaluate_record(acc, fs, settle_s=-1)
+    assert str(e.value) == "settle_s: expected a duration in s >= 0, got -1"
+
+
+def test_caution_zone_accepts_exactly_ten_minutes_without_a_warning():
+    """Figure B.1 spans 10 min - 24 h: its lower end, 600 s, is inside the range."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        lo, hi = cm.health_caution_zone(600.0)
+    assert (lo, hi) == pytest.approx((0.45 * math.sqrt(48.0), 0.90 * math.sqrt(48.0)), rel=1e-12)
+    with pytest.warns(UserWarning, match="outside 10 min - 24 h"):
+        cm.health_caution_zone(599.5)
+
+
+def test_weighting_table_without_table_or_note_columns_reads_them_empty(tmp_path):
+    p = tmp_path / "w.csv"
+    p.write_text("weighting,nominal_frequency_hz,factor_x1000\nWk,1,482\nWd,2,890.5\n", encoding="utf-8")
+    df = cm.read_weighting_table(p)
+    assert list(df["table"]) == ["", ""] and list(df["note"]) == ["", ""]
+
+
+def test_nominal_frequencies_keep_the_shape_of_the_band_numbers():
+    out = cm.third_octave_nominal_hz(np.array([[0, -10], [19, -15]]))
+    assert out.shape == (2, 2)
+    np.testing.assert_array_equal(out, [[1.0, 0.1], [80.0, 0.0315]])
+
+
+def test_third_octave_of_a_two_sample_record():
+    """[1, -1] at 10 Hz: one line at Nyquist (5 Hz, band 7: 4.47-5.62 Hz) holding the whole variance 1."""
+    df = cm.third_octave_spectrum([1.0, -1.0], 10.0)
+    assert df["band"].iloc[-1] == 7
+    row = df.set_index("band").loc[7]
+    assert row["n_lines"] == 1 and row["rms"] == pytest.approx(1.0, rel=1e-12)
+    assert df["rms"].drop(df.index[-1]).eq(0.0).all()
+    assert df.attrs["variance"] == pytest.approx(1.0, rel=1e-12) and df.attrs["outside_ms"] == 0.0
+
+
+def test_third_octave_top_band_without_lines():
+    """8 samples at 100 Hz (lines every 12.5 Hz) up to 30 Hz: the top band, 15 (28.2-35.5 Hz), holds no
+    line; it is reported with 0 lines and r.m.s. 0, and the spectrum stays Parseval-consistent."""
+    x = np.random.default_rng(14).normal(size=8)
+    df = cm.third_octave_spectrum(x, 100.0, f_hi_hz=30.0)
+    top = df.iloc[-1]
+    assert top["band"] == 15 and top["n_lines"] == 0 and top["rms"] == 0.0
+    assert int(df["n_lines"].sum()) == 2                                # 12.5 and 25 Hz
+    assert np.sum(df["rms"] ** 2) + df.attrs["outside_ms"] == pytest.approx(np.var(x), rel=1e-12)
