@@ -1510,3 +1510,12 @@ equivalents:
   mutated: '[_link(host, "m_v", "k_v", "c_v", 3000.0, 51.0)],'
   reason: 'a value of the extended model''s template only: model.with_values(th0) two statements later replaces every
     value (c_v from the effect''s start damping ratio).'
+
+- module: fit
+  function: _search
+  mutant: seatvib.fit.x__search__mutmut_270
+  original: src = order[rng.integers(0, max(1, len(g) // 4), size=n_r)]
+  mutated: src = order[rng.integers(0, max(1, len(g) / 4), size=n_r)]
+  reason: 'Generator.integers truncates a float high to an integer before drawing: integers(0, 1.25), integers(0, 2.5)
+    and integers(0, 3.0) give the same values and leave the stream in the same state as integers(0, 1), (0, 2) and (0, 3)
+    (checked, numpy 2), and floor(len(g) / 4) = len(g) // 4 for every island size.'

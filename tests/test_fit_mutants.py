@@ -907,3 +907,303 @@ def test_identifiable_ratio_of_a_narrow_prior():
     row = e.identifiable().set_index("quantity").loc["m1"]
     assert 0 < row["prior_width_ln"] < 1
     assert row["ratio"] == pytest.approx(row["posterior_width_ln"] / row["prior_width_ln"], rel=1e-12)
+
+
+# ----------------------------------------------------------------- against the live survivors of the seed-3 sample
+class _FakeMerit:
+    """A merit with a chosen value, gradient and Hessian (what lm_batched and _search call)."""
+
+    def __init__(self, fun, grad, hess, pmap=None):
+        self.fun, self.grad, self.hess, self.pmap, self.constraints = fun, grad, hess, pmap, None
+
+    def __call__(self, u, with_derivatives=True):
+        u = np.atleast_2d(u)
+        return self.fun(u), self.grad(u), self.hess(u)
+
+
+def test_ga_polish_holds_the_bounds():
+    """The GA's SLSQP polish with the stiffness bound below the data's k: the result is the best
+    body on that bound (no worse than a fine grid over c with k on it), not the unbounded optimum
+    clipped onto the bound afterwards."""
+    from seatvib.fit import _Objective, _polish
+
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, {**BOUNDS_CFG, "stiffness_n_per_m": [1e3, 3e4]})
+    obj = _Objective(model, data, b, 60.0, lambda J: J[:, 0])
+    x0 = b.encode(np.array([60.0, 2e4, 2e3]))
+    x, f = _polish(obj, x0)
+    c = np.geomspace(300.0, 6e3, 4001)
+    grid = np.column_stack([np.full(c.size, 60.0), np.full(c.size, 3e4), c])
+    assert b.decode(x[None])[0, 1] == pytest.approx(3e4, rel=1e-6)
+    assert f <= objectives(model, grid, data)[:, 0].min() * (1 + 1e-6)
+
+
+def test_basin_hopping_at_infinite_temperature_always_moves_the_chain():
+    """Metropolis over local minima: at an infinite temperature a chain takes every child, worse or
+    better, so every Gaussian kick is a kick of the previous child. The merit here is flat for LM
+    (zero gradient: every child stays where it was put), its value u[0]."""
+    from seatvib.fit import ParamMap, _search
+
+    model = _sdof()
+    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
+    mer = _FakeMerit(lambda u: u[:, 0] + 10.0, np.zeros_like, lambda u: np.repeat(np.eye(2)[None], len(u), axis=0), pm)
+    st = ConvergedSettings(n_starts=4, max_iter=20, hop_chains=1, hop_children=1, hop_rounds=40, hop_coords=2,
+                           hop_sigma=1e-3, hop_temperature=1e12, stall_rounds=40, hop_islands=1, hop_confirm=1,
+                           polish_top=1, polish_iter=1, slsqp_top=0)
+    sr = _search(mer, np.random.default_rng(5), st)
+    kids = sr.u[sr.origin == 2]
+    assert len(kids) == 40
+    prev = kids[:-1]
+    near_prev = np.max(np.abs(kids[1:] - prev), axis=1) < 0.01         # a kick of the previous child
+    worse = kids[:-1, 0] > np.minimum.accumulate(kids[:-1, 0])          # child i worse than an earlier one
+    # a child worse than the best so far was taken, and kicked on in the next round (a greedy chain
+    # would have stayed at the best and kicked that)
+    assert near_prev.sum() >= 10 and (worse & near_prev).sum() >= 3
+
+
+def _slsqp_setup():
+    from seatvib.fit import ParamMap, _Merit, _Residuals
+
+    model = _chain()
+    data = _data(model, model.defaults)
+    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
+    mer = _Merit(pm, _Residuals(model, data), "J3")
+    u = pm.to_u(model.defaults[None] * np.array([1.0, 1.0, 1.3, 0.8, 1.2, 0.9]))[0]
+    return mer, u
+
+
+def test_slsqp_polish_is_slsqp_with_or_without_constraints(monkeypatch):
+    import scipy.optimize
+
+    from seatvib.fit import _slsqp_polish
+
+    mer, u = _slsqp_setup()
+    real, methods = scipy.optimize.minimize, []
+
+    def spy(*a, **k):
+        methods.append(k.get("method"))
+        return real(*a, **k)
+
+    monkeypatch.setattr(scipy.optimize, "minimize", spy)
+    u1, f1 = _slsqp_polish(mer, u, maxiter=20)
+    assert methods == ["SLSQP"] and np.isfinite(f1)
+
+
+def test_slsqp_polish_returns_the_merit_of_the_point_it_returns(monkeypatch):
+    """SLSQP may end a hair outside [0, 1]; the point is clipped into the box and the merit returned
+    is that of the clipped point."""
+    import types
+
+    import scipy.optimize
+
+    from seatvib.fit import _s_of_u, _slsqp_polish
+
+    mer, u = _slsqp_setup()
+    s_out = _s_of_u(u)[0].copy()
+    s_out[2] = 1.3                                                      # k1 beyond its upper bound
+    monkeypatch.setattr(scipy.optimize, "minimize", lambda *a, **k: types.SimpleNamespace(x=s_out.copy()))
+    u1, f1 = _slsqp_polish(mer, u)
+    assert u1[2] == pytest.approx(np.pi / 2)
+    assert f1 == pytest.approx(float(mer(u1[None], with_derivatives=False)[0][0]), rel=1e-12)
+
+
+def test_body_summary_does_not_depend_on_the_time_scale():
+    """k -> s^2 k, c -> s c scales every eigenvalue by s: the same modes, frequencies times s, the
+    same damping ratios, at any s (the oscillatory test is relative to |lambda|)."""
+    model = _chain()
+    th = model.defaults.copy()
+    for s in (1e-6, 1e3):
+        ts = th.copy()
+        ts[2:4] *= s * s
+        ts[4:] *= s
+        a, b = body_summary(model, th), body_summary(model, ts)
+        for col in ("f1_hz", "f2_hz", "fu1_hz", "fu2_hz"):
+            assert b[col].iloc[0] == pytest.approx(s * a[col].iloc[0], rel=1e-6), (s, col)
+        for col in ("zeta1", "zeta2", "meff1_kg", "meff2_kg"):
+            assert b[col].iloc[0] == pytest.approx(a[col].iloc[0], rel=1e-6), (s, col)
+
+
+def test_a_mode_exactly_at_the_band_edge_is_in_the_band():
+    """band_max_hz is the highest measured frequency: a mode exactly there is one the data see, so the
+    above-band damping rule does not apply to it."""
+    from seatvib.frf import modes
+
+    model = _chain()
+    stiff = np.array([25.0, 35.0, 8e4, 4.0e5, 150.0, 20.0])
+    md = modes(model, stiff)
+    top = md[md["kind"] == "oscillatory"].iloc[-1]
+    assert top["damping_ratio"] < 0.2
+    edge = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=0.2,
+                               band_max_hz=float(top["natural_frequency_hz"]))
+    assert check_physical(model, stiff, edge)["ok"].all()
+    below = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=0.2,
+                                band_max_hz=float(top["natural_frequency_hz"]) * (1 - 1e-9))
+    assert not check_physical(model, stiff, below)["ok"].all()
+
+
+def test_ensemble_map_is_the_mode_of_the_posterior_it_samples(chain_ensemble):
+    """The walkers start at the MAP of the log-residual likelihood that emcee samples: no local
+    search on that posterior improves it."""
+    from scipy.optimize import minimize
+
+    from seatvib.fit import _Posterior
+
+    model, data, b, e = chain_ensemble
+    post = _Posterior(model, data, b, 60.0, None, e.settings.responses)
+    th_map = np.array([e.diagnostics["theta_map"][p] for p in model.param_names])
+    x0 = post.x(th_map)[0]
+    res = minimize(lambda x: -float(post(x)[0]), x0, method="Nelder-Mead",
+                   options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 4000})
+    assert -res.fun <= e.diagnostics["log_like_map"] + 1e-6
+
+
+def test_identifiability_residual_variance_counts_the_degrees_of_freedom():
+    """s^2 = |r|^2 / (n_res - n_free): with every data row doubled, |r|^2 and J^T J double and the
+    variance scales by (n - p) / (2 n - p), here with one degree of freedom (3 residuals, 2 free)."""
+    from seatvib.fit import identifiability
+
+    model = _sdof()
+    f3 = np.array([2.0, 5.0, 11.0])
+    th = model.defaults.copy()
+    ref = body_frf(model, th * np.array([1.0, 1.1, 0.8]), f3).magnitudes()["stht"][0]
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    one = identifiability(model, th, MeasuredData(f3, {"stht": ref}, {}, "x"), b, 60.0)
+    two = identifiability(model, th, MeasuredData(np.repeat(f3, 2), {"stht": np.repeat(ref, 2)}, {}, "x"), b, 60.0)
+    assert one.attrs["n_residuals"] == 3
+    np.testing.assert_allclose(two["rel_sd_linearised"].to_numpy()[1:] ** 2,
+                               one["rel_sd_linearised"].to_numpy()[1:] ** 2 * (3 - 2) / (6 - 2), rtol=1e-8)
+
+
+def _quad(scale=1.0, centre=1.0):
+    """f = scale (u - centre)^2 summed, with its exact gradient and Hessian."""
+    return _FakeMerit(lambda u: scale * np.sum((u - centre) ** 2, axis=1), lambda u: 2 * scale * (u - centre),
+                      lambda u: np.repeat(2 * scale * np.eye(u.shape[1])[None], len(u), axis=0))
+
+
+def test_lm_stops_on_a_small_improvement_even_if_the_step_is_large():
+    """A start stops when an accepted step improves the merit by less than ftol, whatever the step."""
+    from seatvib.fit import lm_batched
+
+    tr = lm_batched(_quad(scale=1e-12), np.zeros((1, 2)), max_iter=50, ftol=1e-10, xtol=1e-10)
+    assert tr.converged[0] and tr.n_iter[0] == 1
+    assert np.max(np.abs(tr.u[0])) > 0.1                                # a large step, taken once
+
+
+def test_lm_stops_once_lambda_passes_1e16_without_progress():
+    """No progress (zero gradient): every step is rejected, lambda doubles its factor each time
+    (1e-3 * 2 * 4 * 8 ...) and the start stops once lambda exceeds 1e16, marked converged."""
+    from seatvib.fit import lm_batched
+
+    flat = _FakeMerit(lambda u: np.ones(len(u)), np.zeros_like, lambda u: np.repeat(np.eye(2)[None], len(u), axis=0))
+    tr = lm_batched(flat, np.zeros((3, 2)), max_iter=400)
+    lam, nu, k = 1e-3, 2.0, 0
+    while lam <= 1e16:
+        lam, nu, k = lam * nu, nu * 2, k + 1
+    assert tr.converged.all() and (tr.n_iter == k).all() and k < 400
+
+
+def test_lm_falls_back_to_least_squares_on_a_singular_system(monkeypatch):
+    """If the batched solve fails, each step comes from lstsq: the same iterates as the solve."""
+    from seatvib.fit import lm_batched
+
+    u0 = np.array([[0.2, -0.3], [0.4, 0.1]])
+    want = lm_batched(_quad(), u0, max_iter=30)
+
+    def singular(*a, **k):
+        raise np.linalg.LinAlgError("singular")
+
+    monkeypatch.setattr(np.linalg, "solve", singular)
+    got = lm_batched(_quad(), u0, max_iter=30)
+    np.testing.assert_allclose(got.u, want.u, rtol=1e-12, atol=1e-14)
+    np.testing.assert_array_equal(got.n_iter, want.n_iter)
+    np.testing.assert_allclose(got.u, 1.0, atol=1e-4)
+
+
+def test_to_u_projects_masses_in_order_keeping_the_later_ones():
+    """theta with a first mass above its range: to_u puts it on the range's edge and keeps every later
+    mass that still fits (the remaining total is that of the projected masses)."""
+    from seatvib.fit import ParamMap
+
+    model = model_from_dict({"name": "three", "stht_output": "m3",
+                             "masses": [{"name": f"m{i}", "value": 20.0} for i in (1, 2, 3)],
+                             "links": [{"between": ["seat", "m1"], "k": {"name": "k1", "value": 8e4},
+                                        "c": {"name": "c1", "value": 1e3}},
+                                       {"between": ["m1", "m2"], "k": {"name": "k2", "value": 4e4},
+                                        "c": {"name": "c2", "value": 5e2}},
+                                       {"between": ["m2", "m3"], "k": {"name": "k3", "value": 4e4},
+                                        "c": {"name": "c3", "value": 5e2}}]})
+    b = Bounds.from_config(model, {**BOUNDS_CFG, "overrides": {"m1": [5.0, 30.0]}})
+    pm = ParamMap(model, b, 60.0)
+    th = np.array([45.0, 10.0, 5.0, 8e4, 4e4, 4e4, 1e3, 5e2, 5e2])   # m1 above 30 kg; the sum is 60 kg
+    back, _ = pm(pm.to_u(th))
+    np.testing.assert_allclose(back[0, :3], [30.0, 10.0, 20.0], rtol=1e-9)
+    np.testing.assert_allclose(back[0, 3:], th[3:], rtol=1e-9)
+
+
+def test_a_weak_ideal_point_is_lowered_and_eq15_searched_again(monkeypatch):
+    """J_i searches cut to one LM step leave J* too high; the Eq 15 search then finds J_i below it:
+    J* is lowered to the best feasible J_i found anywhere and Eq 15 searched again from the best
+    feasible end points (the limit of 8 mm leaves some end points infeasible: they are no seeds)."""
+    from dataclasses import replace
+
+    import seatvib.fit as fit_mod
+
+    real = fit_mod._search
+
+    def weak_single_objective_searches(merit, rng, st, extra_u=None):
+        if merit.kind != "eq15":
+            st = replace(st, n_starts=3, max_iter=1, hop_rounds=0, polish_top=1, polish_iter=1, slsqp_top=0)
+        return real(merit, rng, st, extra_u)
+
+    monkeypatch.setattr(fit_mod, "_search", weak_single_objective_searches)
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pc = PhysicalConstraints(max_static_deflection_m=0.008, min_damping_ratio_above_band=None)
+    fit = fit_converged(model, data, b, 60.0, ConvergedSettings(seed=4, **TINY), pc)
+    d = fit.diagnostics["eq15"]
+    assert d["ideal_point_updates"] >= 1
+    for i in range(3):
+        th, Ji, feas = fit.endpoints[f"J{i + 1}"]
+        assert fit.J_star[i] <= np.min(np.where(feas, Ji, np.inf))
+        assert fit.J_star[i] <= np.min(np.where(fit.endpoints["eq15"][2], objectives(model, fit.endpoints["eq15"][0], data)[:, i],
+                                                np.inf)) * (1 + 1e-9)
+    assert check_physical(model, fit.theta, pc)["ok"].all()
+    assert np.all(fit.J >= fit.J_star * (1 - 1e-9))
+
+
+def test_lm_damping_follows_nielsens_update():
+    """Nielsen's update (Madsen, Nielsen & Tingleff 2004, Eq. 3.16): after an accepted step with gain
+    ratio rho, lambda -> lambda max(1/3, 1 - (2 rho - 1)^3) and nu = 2; after a rejected one
+    lambda -> nu lambda, nu -> 2 nu. In one dimension the step is -g / (H (1 + lambda)), so lambda
+    is read off every trial point of a quartic merit."""
+    from seatvib.fit import lm_batched
+
+    f = lambda u: (u - 1) ** 2 + (u - 1) ** 4                              # noqa: E731
+    g = lambda u: 2 * (u - 1) + 4 * (u - 1) ** 3                           # noqa: E731
+    h = lambda u: 2 + 12 * (u - 1) ** 2                                    # noqa: E731
+    trials = []
+
+    class Recording(_FakeMerit):
+        def __call__(self, u, with_derivatives=True):
+            trials.append(float(u[0, 0]))
+            return f(u[:, 0]), g(u), h(u)[:, :, None]
+
+    lm_batched(Recording(None, None, None), np.array([[-1.0]]), max_iter=8, max_step=10.0)
+    u, lam_prev, factor, nu, checked = trials[0], None, 1.0, 2.0, 0
+    for ut in trials[1:]:
+        s = ut - u
+        lam = -g(u) / (h(u) * s) - 1.0
+        if lam_prev is not None:
+            assert lam == pytest.approx(lam_prev * factor, rel=1e-6, abs=1e-10)   # 1 + lambda to ~1e-14
+            checked += 1
+        pred = -(g(u) * s + 0.5 * h(u) * s * s)
+        actual = f(u) - f(ut)
+        if actual > 0:
+            rho = actual / pred
+            factor, nu, u = max(1 / 3, 1 - (2 * rho - 1) ** 3), 2.0, ut
+        else:
+            factor, nu = nu, 2 * nu
+        lam_prev = lam
+    assert checked >= 5
