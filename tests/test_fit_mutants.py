@@ -1207,3 +1207,28 @@ def test_lm_damping_follows_nielsens_update():
             factor, nu = nu, 2 * nu
         lam_prev = lam
     assert checked >= 5
+
+
+@pytest.mark.parametrize("eps, dropped", [(1e-7, True), (1e-5, False)])
+def test_identifiability_calls_a_direction_the_data_do_not_see_unidentified(monkeypatch, eps, dropped):
+    """Residuals linear in (k/k0, c/c0) with J = [[1, 0], [0, eps], [0, 0], [0.5, 0]]: J^T J =
+    diag(1.25, eps^2). At eps = 1e-7 (eigenvalue ratio 8e-15, below the pseudo-inverse's 1e-12
+    cut) the data do not see c at all: rel_sd(c) = inf, not the zero variance of the dropped
+    direction; at eps = 1e-5 it is the closed form sqrt(s^2) / eps. k is finite in both."""
+    import seatvib.fit as fit_mod
+    from seatvib.fit import identifiability
+
+    model = _sdof()
+    th0 = model.defaults.copy()
+    Mj = np.array([[1.0, 0.0], [0.0, eps], [0.0, 0.0], [0.5, 0.0]])
+    y = np.array([0.5, 0.1, 0.2, 0.3])
+    monkeypatch.setattr(fit_mod, "residual_vector", lambda model, theta, data: Mj @ (theta[1:] / th0[1:]) - y)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    df = identifiability(model, th0, None, b, 60.0).set_index("parameter")
+    r0 = Mj @ np.ones(2) - y
+    s2 = float(r0 @ r0) / (4 - 2)
+    assert df.loc["k1", "rel_sd_linearised"] == pytest.approx(np.sqrt(s2 / 1.25), rel=1e-6)
+    if dropped:
+        assert np.isinf(df.loc["c1", "rel_sd_linearised"])
+    else:
+        assert df.loc["c1", "rel_sd_linearised"] == pytest.approx(np.sqrt(s2) / eps, rel=1e-4)

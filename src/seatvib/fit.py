@@ -513,8 +513,9 @@ def identifiability(model: LumpedModel, theta: np.ndarray, data: MeasuredData, b
     residual vector w.r.t. ln(theta) (central differences), the masses kept on the constraint
     plane by projecting the mass directions onto sum(dm) = 0. With the residual variance
     s^2 = |r|^2 / (n_res - n_free), cov(ln theta) ~ s^2 (J^T J)^+; ``rel_sd`` is its square root
-    (a relative 1-sigma), ``sensitivity`` the column norm of J. Rank-deficient directions show
-    as a huge ``rel_sd``. ``at_bound`` flags parameters within 1 % (in encoded space) of a bound.
+    (a relative 1-sigma), ``sensitivity`` the column norm of J. Poorly determined directions show
+    as a huge ``rel_sd``; a parameter along a direction the data do not see at all (an
+    eigenvalue of J^T J below 1e-12 of the largest, dropped by the pseudo-inverse) as inf. ``at_bound`` flags parameters within 1 % (in encoded space) of a bound.
     """
     theta = np.asarray(theta, dtype=float)
     P = theta.size
@@ -542,11 +543,20 @@ def identifiability(model: LumpedModel, theta: np.ndarray, data: MeasuredData, b
         Jac[:, q] = (rp - rm) / (2 * rel_step)
     dof = max(r0.size - D.shape[0], 1)
     s2 = float(r0 @ r0) / dof
-    cov_dir = s2 * np.linalg.pinv(Jac.T @ Jac, rcond=1e-12)
+    JtJ = Jac.T @ Jac
+    JtJ_pinv = np.linalg.pinv(JtJ, rcond=1e-12)
+    cov_dir = s2 * JtJ_pinv
     # back to per-parameter ln(theta): d ln theta_i = (D_q,i / theta_i) * u_q
     T = (D / theta[None, :]).T  # (P, P-1)
     cov = T @ cov_dir @ T.T
     rel_sd = np.sqrt(np.clip(np.diag(cov), 0, None))
+    # directions the pseudo-inverse drops (eigenvalues of J^T J below 1e-12 of the largest) are
+    # not determined by the data at all: a parameter with a share of them has rel_sd = inf (the
+    # pseudo-inverse alone would give them zero variance). The projector I - A+ A onto them is
+    # 0 or 1 in every direction up to round-off (cond(A) eps <= 2e-4), hence the 1 % share.
+    null = np.eye(JtJ.shape[0]) - JtJ_pinv @ JtJ
+    share = np.linalg.norm(T @ null, axis=1) / np.maximum(np.linalg.norm(T, axis=1), 1e-300)
+    rel_sd = np.where(share > 0.01, np.inf, rel_sd)
     # unconstrained one-at-a-time sensitivity |d r / d ln theta_i|
     sens = np.empty(P)
     for i in range(P):
