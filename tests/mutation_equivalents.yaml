@@ -1519,3 +1519,15 @@ equivalents:
   reason: 'Generator.integers truncates a float high to an integer before drawing: integers(0, 1.25), integers(0, 2.5)
     and integers(0, 3.0) give the same values and leave the stream in the same state as integers(0, 1), (0, 2) and (0, 3)
     (checked, numpy 2), and floor(len(g) / 4) = len(g) // 4 for every island size.'
+
+- module: roads
+  function: iri
+  mutant: seatvib.roads.x_iri__mutmut_30
+  original: n_seg = max(1, int(math.ceil((x1 - x0) / seg - 1e-9)))
+  mutated: n_seg = max(2, int(math.ceil((x1 - x0) / seg - 1e-9)))
+  reason: 'equivalent for every profile of fewer than 2.5e8 samples. The two differ only when the original gives one
+    segment (L = x1 - x0 <= seg (1 + 1e-9)); the second segment the mutant adds then gets a step only if a step''s base
+    centre lies at or beyond x0 + seg (1 - 1e-9), but the last base centre is x1 - dx/2 (rectified_slope), so that needs
+    dx/2 <= 2e-9 seg, i.e. L / dx >= 2.5e8 samples; otherwise its count is 0 and keep = counts > 0 drops it, leaving every
+    output as the original''s. Not equivalent for every input, then: a profile of 2.5e8 samples (2 GB) exactly one
+    segment long would tell them apart, far beyond any road iri is run on.'

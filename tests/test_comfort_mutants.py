@@ -572,3 +572,26 @@ def test_third_octave_top_band_without_lines():
     assert top["band"] == 15 and top["n_lines"] == 0 and top["rms"] == 0.0
     assert int(df["n_lines"].sum()) == 2                                # 12.5 and 25 Hz
     assert np.sum(df["rms"] ** 2) + df.attrs["outside_ms"] == pytest.approx(np.var(x), rel=1e-12)
+
+
+def test_ratios_exactly_at_their_limits_do_not_exceed_them(monkeypatch):
+    """ISO 2631-1:1997 6.3.3: the basic method suffices unless a ratio *exceeds* its limit (crest
+    factor 9, MTVV / a_w 1.5, VDV / (a_w T^1/4) 1.75). The limits are moved onto the z row's own
+    ratios bit for bit: nothing is exceeded; one ulp lower, each is."""
+    acc, fs = _record(axes=("z",))
+    z = cm.evaluate_record(acc, fs).set_index("axis").loc["z"]
+    cf, rm, rv = float(z["crest_factor"]), float(z["mtvv_ratio"]), float(z["vdv_ratio"])
+    names = ("CREST_FACTOR_LIMIT", "MTVV_RATIO_LIMIT", "VDV_RATIO_LIMIT")
+    for name, v in zip(names, (cf, rm, rv)):
+        monkeypatch.setattr(cm, name, v)
+    at = cm.evaluate_record(acc, fs).set_index("axis").loc["z"]
+    assert not at["crest_factor_exceeded"] and not at["mtvv_ratio_exceeded"] and not at["vdv_ratio_exceeded"]
+    assert at["basic_method_sufficient"]
+    for i, (name, v) in enumerate(zip(names, (cf, rm, rv))):
+        for other, w in zip(names, (cf, rm, rv)):
+            monkeypatch.setattr(cm, other, w)
+        monkeypatch.setattr(cm, name, float(np.nextafter(v, 0.0)))
+        below = cm.evaluate_record(acc, fs).set_index("axis").loc["z"]
+        flags = [bool(below[c]) for c in ("crest_factor_exceeded", "mtvv_ratio_exceeded", "vdv_ratio_exceeded")]
+        assert flags == [j == i for j in range(3)], name
+        assert not below["basic_method_sufficient"], name

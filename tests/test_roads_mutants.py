@@ -631,3 +631,18 @@ def test_spacing_tolerance_grows_with_the_chainage(tmp_path):
     assert x.size == 20
     bad = "".join(f"{100000.0 + 0.01 * i + (5e-7 if i == 10 else 0.0):.8f} {0.001 * i:.6f}\n" for i in range(20))
     assert "must be uniformly spaced" in _err(tmp_path, bad)
+
+
+@pytest.mark.parametrize("edge", ["lo", "hi"])
+def test_a_class_limit_on_either_edge_of_the_spread_is_borderline(monkeypatch, edge):
+    """``borderline``: a class limit within the spread min..max of the four estimates, both ends
+    included. The limits are moved onto the spread's edge bit for bit (and a hair outside it)."""
+    x, z = roads.read_profile(MEASURED)
+    lo, hi = roads.classify_profile(x, z)["gd_n0_spread_m3"]
+    assert lo < hi
+    at = lo if edge == "lo" else hi
+    outside = at * (1 - 1e-9) if edge == "lo" else at * (1 + 1e-9)
+    monkeypatch.setattr(roads, "class_limits_m3", lambda: np.array([at, 1e3]))
+    assert roads.classify_profile(x, z)["borderline"] is True
+    monkeypatch.setattr(roads, "class_limits_m3", lambda: np.array([outside, 1e3]))
+    assert roads.classify_profile(x, z)["borderline"] is False
