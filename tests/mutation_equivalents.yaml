@@ -1531,3 +1531,12 @@ equivalents:
     dx/2 <= 2e-9 seg, i.e. L / dx >= 2.5e8 samples; otherwise its count is 0 and keep = counts > 0 drops it, leaving every
     output as the original''s. Not equivalent for every input, then: a profile of 2.5e8 samples (2 GB) exactly one
     segment long would tell them apart, far beyond any road iri is run on.'
+
+# fit, seed-5 sample (first half)
+- module: fit
+  function: _slsqp_polish
+  mutant: seatvib.fit.x__slsqp_polish__mutmut_10
+  original: s0 = np.clip(_s_of_u(u[None])[0][0], 0.0, 1.0)
+  mutated: s0 = np.clip(_s_of_u(u[None])[0][0], None, 1.0)
+  reason: 's = (1 + sin u) / 2 and np.sin never returns below -1 in floating point, so s >= 0 exactly and the lower clip at
+    0 never acts; None (no lower clip) gives the same s0.'

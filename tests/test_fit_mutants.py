@@ -1232,3 +1232,281 @@ def test_identifiability_calls_a_direction_the_data_do_not_see_unidentified(monk
         assert np.isinf(df.loc["c1", "rel_sd_linearised"])
     else:
         assert df.loc["c1", "rel_sd_linearised"] == pytest.approx(np.sqrt(s2) / eps, rel=1e-4)
+
+
+# ----------------------------------------------------------------- against survivors of the fresh seed-5 sample (first half)
+def test_distinct_best_takes_merits_more_than_tol_apart():
+    """'merits differ pairwise by more than tol': a merit exactly tol above the last one chosen is the same basin."""
+    from seatvib.fit import _distinct_best
+
+    merit = np.array([0.0, 0.25, 1.0, 1.5, np.inf])
+    np.testing.assert_array_equal(_distinct_best(merit, 5, tol=0.25), [0, 2, 3])
+
+
+def _chain_polish_setup(scale=1.0):
+    from seatvib.fit import _Objective
+
+    model = _chain()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    obj = _Objective(model, data, b, 60.0, lambda J: scale * J[:, 2])
+    x0 = b.encode(model.defaults * np.array([1.3, 0.7, 1.5, 0.6, 1.4, 0.8]))   # masses 32.5 + 24.5 = 57 kg
+    x0 = obj.repair(x0)[0]
+    return model, data, b, obj, x0
+
+
+def test_ga_polish_reaches_the_optimum_of_the_reduced_problem():
+    """The polish (SLSQP with the mass equality) against an independent reference: L-BFGS-B on the
+    reduced problem (m2 = 60 kg - m1 substituted), both from the same start, tight tolerances."""
+    from scipy.optimize import minimize
+
+    from seatvib.fit import _polish
+
+    model, data, b, obj, x0 = _chain_polish_setup()
+    x, f = _polish(obj, x0)
+    lo, hi = b.x_lower, b.x_upper
+
+    def full(y):
+        return np.concatenate([[y[0], 60.0 - y[0]], y[1:]])
+
+    ref = minimize(lambda y: float(obj(full(y))[0]), np.delete(x0, 1), method="L-BFGS-B",
+                   bounds=list(zip(np.delete(lo, 1), np.delete(hi, 1))),
+                   options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 5000})
+    assert x[:2].sum() == pytest.approx(60.0, rel=1e-12)
+    assert f <= ref.fun * (1 + 1e-6)
+
+
+def test_ga_polish_does_not_depend_on_the_objective_scale():
+    """The polish minimises f / f(x0): scaling the objective by 1e-8 or 1e8 gives the same point (to
+    the precision of the weakly determined masses, ~2e-6)."""
+    from seatvib.fit import _polish
+
+    xs = []
+    for s in (1e-8, 1.0, 1e8):
+        _, _, _, obj, x0 = _chain_polish_setup(s)
+        xs.append(_polish(obj, x0)[0])
+    np.testing.assert_allclose(xs[0], xs[1], rtol=1e-4)
+    np.testing.assert_allclose(xs[2], xs[1], rtol=1e-4)
+
+
+def test_ga_history_is_the_best_objective_per_generation():
+    from seatvib.fit import GASettings, fit_paper
+
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    res = fit_paper(model, data, b, 60.0, GASettings(pop_size=8, n_gen=5, seed=2, polish=False))
+    for key, h in res.history.items():
+        h = np.asarray(h, dtype=float)
+        assert len(h) == 5 and np.all(np.isfinite(h)) and np.all(np.diff(h) <= 0), key
+    assert res.history["J1*"][-1] == pytest.approx(res.J_star[0], rel=1e-12)
+
+
+def _flat_search(st, U_coords=2, seed=5):
+    """A search on a merit that LM cannot move (zero gradient; value u[0]): every child stays where it was put."""
+    from seatvib.fit import ParamMap, _search
+
+    model = _sdof()
+    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
+    mer = _FakeMerit(lambda u: u[:, 0] + 10.0, np.zeros_like, lambda u: np.repeat(np.eye(2)[None], len(u), axis=0), pm)
+    return _search(mer, np.random.default_rng(seed), st)
+
+
+FLAT = dict(n_starts=4, max_iter=20, hop_chains=2, hop_children=2, hop_rounds=10, hop_coords=2, hop_sigma=1e-3,
+            stall_rounds=40, hop_islands=1, hop_confirm=1, polish_top=1, polish_iter=1, slsqp_top=0)
+
+
+def test_search_origins_are_integer_codes_and_fresh_draws_are_independent_per_coordinate():
+    sr = _flat_search(ConvergedSettings(**FLAT))
+    assert sr.origin.dtype.kind == "i" and set(np.unique(sr.origin)) == {0, 2}
+    kids = sr.u[sr.origin == 2]
+    # half the children are drawn afresh in their perturbed coordinates: independently, never all equal
+    assert not np.any(kids[:, 0] == kids[:, 1])
+
+
+def test_search_without_rounds_reports_none():
+    sr = _flat_search(ConvergedSettings(**{**FLAT, "hop_rounds": 0}))
+    assert sr.n_rounds == 0 and not np.any(sr.origin == 2)
+
+
+def test_search_counts_the_iterations_of_the_second_stage(monkeypatch):
+    """Children still short of converged after the first max_iter // 4 iterations go on; their
+    iterations count too (a quadratic bowl LM cannot finish in one step under a 0.01 trust radius)."""
+    import seatvib.fit as fit_mod
+    from seatvib.fit import ParamMap, _search
+
+    model = _sdof()
+    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
+    bowl = _quad(scale=1.0, centre=0.3)
+    bowl.pmap = pm
+    real, counted, stages = fit_mod.lm_batched, [], []
+
+    def counting(merit, u0, max_iter=400, **k):
+        tr = real(merit, u0, max_iter=max_iter, max_step=0.01)
+        counted.append(int(tr.n_iter.sum()))
+        stages.append(max_iter)
+        return tr
+
+    monkeypatch.setattr(fit_mod, "lm_batched", counting)
+    st = ConvergedSettings(**{**FLAT, "max_iter": 8, "hop_rounds": 2})
+    sr = _search(bowl, np.random.default_rng(1), st)
+    assert stages.count(8 - 8 // 4) >= 1                          # the second stage ran
+    assert sr.n_lm_iterations == sum(counted)
+
+
+def test_slsqp_polish_of_an_optimum_stays_there():
+    """Started at a converged optimum, a few SLSQP steps keep the point and its merit."""
+    from seatvib.fit import _slsqp_polish, lm_batched
+
+    mer, u = _slsqp_setup()
+    tr = lm_batched(mer, u[None], max_iter=400)
+    u_opt, f_opt = tr.u[0], tr.merit[0]
+    u1, f1 = _slsqp_polish(mer, u_opt, maxiter=5)
+    assert f1 <= f_opt + 1e-9
+    np.testing.assert_allclose(u1, u_opt, atol=1e-3)
+
+
+def test_u_of_s_inverts_s_of_u_and_saturates_past_the_ends():
+    from seatvib.fit import _s_of_u, _u_of_s
+
+    u = np.linspace(-np.pi / 2, np.pi / 2, 7)
+    np.testing.assert_allclose(_u_of_s(_s_of_u(u)[0]), u, atol=1e-7)
+    # a hair outside [0, 1] (round-off of a solver) maps to the end, not to NaN
+    np.testing.assert_array_equal(_u_of_s(np.array([-0.5, -1e-16, 1 + 1e-15, 1.5])),
+                                  [-np.pi / 2, -np.pi / 2, np.pi / 2, np.pi / 2])
+
+
+def test_ensemble_reports_the_median_log_likelihood_of_its_draws(chain_ensemble):
+    _, _, _, e = chain_ensemble
+    assert e.diagnostics["log_like_median_draw"] == pytest.approx(float(np.median(e.log_prob)), rel=1e-12)
+
+
+def test_ensemble_mode_skips_infeasible_candidates(monkeypatch):
+    """The MAP candidates that break a physical constraint are not used, even with the best
+    likelihood: here LM's end points are replaced by the data's own body, which sags 11.8 mm
+    against a limit of 8 mm, for every other candidate."""
+    import seatvib.fit as fit_mod
+    from seatvib.fit import LMTrace, ParamMap
+
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pc = PhysicalConstraints(max_static_deflection_m=0.008, min_damping_ratio_above_band=None)
+    real = fit_mod.lm_batched
+    pm = ParamMap(model, b, 60.0)
+    sagging = pm.to_u(model.defaults[None])[0]
+
+    def with_infeasible(merit, u0, **k):
+        tr = real(merit, u0, **k)
+        u = tr.u.copy()
+        u[::2] = sagging
+        return LMTrace(u, tr.merit, tr.n_iter, tr.converged)
+
+    monkeypatch.setattr(fit_mod, "lm_batched", with_infeasible)
+    e = ensemble(model, data, b, 60.0, model.defaults * np.array([1.0, 1.6, 1.0]),
+                 EnsembleSettings(**{**ENS, "n_walkers": 6}), pc)
+    th_map = np.array([e.diagnostics["theta_map"][p] for p in model.param_names])
+    assert check_physical(model, th_map, pc)["ok"].all()
+
+
+def test_eq15_search_starts_from_the_single_objective_end_points(monkeypatch):
+    """Step 3 of fit_converged: the best end points of the J_i searches are given to the Eq 15 search."""
+    import seatvib.fit as fit_mod
+
+    real, given = fit_mod._search, {}
+
+    def spy(merit, rng, st, extra_u=None):
+        given[merit.kind] = None if extra_u is None else np.array(extra_u)
+        return real(merit, rng, st, extra_u)
+
+    monkeypatch.setattr(fit_mod, "_search", spy)
+    model = _sdof()
+    data = _data(model, model.defaults)
+    fit_converged(model, data, Bounds.from_config(model, BOUNDS_CFG), 60.0, ConvergedSettings(seed=3, **TINY))
+    assert given["J1"] is None and given["J2"] is None and given["J3"] is None
+    assert given["eq15"] is not None and 3 <= len(given["eq15"]) <= 3 * TINY["n_eq15_seeds"]
+
+
+def test_slsqp_gets_the_derivative_of_its_constraints(monkeypatch):
+    """The constraint Jacobian handed to SLSQP is the derivative of the constraint function it is
+    handed, for every root (central differences), including the ruled roots that are feasible now."""
+    import scipy.optimize
+
+    from seatvib.fit import ParamMap, _Merit, _Residuals, _s_of_u, _slsqp_polish
+    from seatvib.frf import modes
+
+    model = _chain()
+    stiff = np.array([25.0, 35.0, 8e4, 4.0e5, 150.0, 20.0])
+    start = stiff * np.array([1.0, 1.0, 1.0, 1.0, 1.0, 60.0])
+    md = modes(model, start)
+    top = md[md["kind"] == "oscillatory"].iloc[-1]
+    assert top["natural_frequency_hz"] > 20.0 and 0.2 < top["damping_ratio"] < 0.4   # ruled, and feasible
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pc = PhysicalConstraints(max_static_deflection_m=0.05, min_damping_ratio_above_band=0.2)
+    pm = ParamMap(model, b, 60.0)
+    mer = _Merit(pm, _Residuals(model, _data(model, stiff)), "J1", constraints=pc)
+    seen = {}
+
+    def spy(fun, x0, **k):
+        seen.update(x0=np.array(x0), cons=k["constraints"][0])
+        raise ValueError("stop here")                       # _slsqp_polish returns (u, inf)
+
+    monkeypatch.setattr(scipy.optimize, "minimize", spy)
+    u = pm.to_u(start)[0]
+    assert _slsqp_polish(mer, u)[1] == np.inf
+    s0, c = seen["x0"], seen["cons"]
+    np.testing.assert_allclose(s0, _s_of_u(u)[0], rtol=1e-12)
+    jac = c["jac"](s0)
+    h = 1e-6
+    fd = np.column_stack([(c["fun"](s0 + h * e) - c["fun"](s0 - h * e)) / (2 * h) for e in np.eye(len(s0))])
+    assert np.abs(fd).max() > 0
+    np.testing.assert_allclose(jac, fd, atol=1e-5 * np.abs(fd).max())
+
+
+def test_metropolis_draws_one_acceptance_number_per_chain_and_round():
+    """Each chain's Metropolis test has its own uniform number (chains are independent): with 2
+    children per chain the draws of size n_chains are the acceptance draws, one per round, and no
+    draw is a single number shared by all chains."""
+    class Spy:
+        def __init__(self, g):
+            self.g, self.sizes = g, []
+
+        def uniform(self, *a, size=None, **k):
+            self.sizes.append(size)
+            return self.g.uniform(*a, size=size, **k)
+
+        def __getattr__(self, name):
+            return getattr(self.g, name)
+
+    from seatvib.fit import ParamMap, _search
+
+    model = _sdof()
+    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
+    mer = _FakeMerit(lambda u: u[:, 0] + 10.0, np.zeros_like, lambda u: np.repeat(np.eye(2)[None], len(u), axis=0), pm)
+    rng = Spy(np.random.default_rng(2))
+    sr = _search(mer, rng, ConvergedSettings(**{**FLAT, "hop_chains": 3, "hop_rounds": 6}))
+    assert sr.n_rounds == 6
+    assert None not in rng.sizes and rng.sizes.count(3) == 6
+
+
+def test_identifiability_share_of_a_dropped_direction_is_relative_to_the_parameter(monkeypatch):
+    """A dropped direction with a 1.2 % share in m2 (of a unit change of ln m2 along the mass
+    direction, whose own size is 0.61 here) makes m2 unidentified: the share is measured relative
+    to the parameter's own row, not in absolute units."""
+    import seatvib.fit as fit_mod
+    from seatvib.fit import identifiability
+
+    model = _chain()
+    th0 = model.defaults.copy()                                  # m1 25, m2 35 kg
+    c_m = th0[:2].sum() / (2 * np.sqrt(2))                       # mass direction: dm1 = -dm2 = c_m per unit
+    v = np.array([0.012, np.sqrt(1 - 0.012 ** 2), 0.0, 0.0, 0.0])   # the direction the data do not see
+    A = np.random.default_rng(0).normal(size=(12, 5)) @ (np.eye(5) - np.outer(v, v))
+    y = np.linspace(0.1, 0.3, 12)
+
+    def coords(theta):
+        return np.concatenate([[(theta[0] - theta[1] - (th0[0] - th0[1])) / (2 * c_m)], theta[2:] / th0[2:] - 1.0])
+
+    monkeypatch.setattr(fit_mod, "residual_vector", lambda model, theta, data: A @ coords(theta) - y)
+    df = identifiability(model, th0, None, Bounds.from_config(model, BOUNDS_CFG), 60.0).set_index("parameter")
+    assert np.isinf(df.loc["m2", "rel_sd_linearised"]) and np.isinf(df.loc["k1", "rel_sd_linearised"])
+    assert np.isfinite(df.loc[["k2", "c1", "c2"], "rel_sd_linearised"]).all()
