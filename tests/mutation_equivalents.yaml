@@ -1531,3 +1531,39 @@ equivalents:
     dx/2 <= 2e-9 seg, i.e. L / dx >= 2.5e8 samples; otherwise its count is 0 and keep = counts > 0 drops it, leaving every
     output as the original''s. Not equivalent for every input, then: a profile of 2.5e8 samples (2 GB) exactly one
     segment long would tell them apart, far beyond any road iri is run on.'
+
+# fit, seed-5 sample (second half)
+- module: fit
+  function: Ensemble.identifiable
+  mutant: seatvib.fit.xǁEnsembleǁidentifiable__mutmut_40
+  original: b = prior[col].to_numpy(float) if col in prior else np.full(1, np.nan)
+  mutated: b = prior[col].to_numpy(float) if col in prior else np.full(2, np.nan)
+  reason: 'the stand-in for a quantity without a prior column is all nan, and the next statement keeps only the finite positive
+    values of b: with one nan or two, b is empty (n_prior 0, prior_width_ln nan, ratio nan, not pinned).'
+
+- module: fit
+  function: _Merit._in_s
+  mutant: seatvib.fit.xǁ_Meritǁ_in_s__mutmut_19
+  original: if self.kind in ("J1", "J2", "J3") else None, method=self.method)
+  mutated: if self.kind in ("j1", "J2", "J3") else None, method=self.method)
+  reason: 'for kind ''J1'' terms is asked for every response of the data instead of STHT alone, and only parts[0] (STHT) is
+    used. The kernel accumulates each response''s J, gradient and Hessian separately from the same FRF solve (use[k] only
+    skips response k), and the numpy path forms the STHT residuals alike whatever else is asked for, so parts[0] is bit-identical
+    (checked, kernel and numpy, abs and log scale); without STHT in the data both raise KeyError 0. The kind ''j1'' is no
+    merit kind: both raise the same ''unknown merit kind'' ValueError. Only the cost changes.'
+
+- module: fit
+  function: _Residuals.__init__
+  mutant: seatvib.fit.xǁ_Residualsǁ__init____mutmut_1
+  original: 'def __init__(self, model: LumpedModel, data: MeasuredData, scale: str = "abs", keys=RESPONSES):'
+  mutated: 'def __init__(self, model: LumpedModel, data: MeasuredData, scale: str = "XXabsXX", keys=RESPONSES):'
+  reason: scale is only ever read as self.scale == 'log' (terms and __call__); every other string, 'XXabsXX' as well as 'abs',
+    gives the residuals model - data. Nothing else reads the attribute.
+
+- module: fit
+  function: _Residuals.terms
+  mutant: seatvib.fit.xǁ_Residualsǁterms__mutmut_110
+  original: Jo = np.empty((S, 3))
+  mutated: Jo = np.empty((S, 4))
+  reason: 'the kernel writes J[s, k] for k in range(3) only (its loops do not use J''s shape; numba types the array by dtype
+    and rank) and terms returns Jo[:, i] for i < 3: the fourth column is allocated, never written and never read.'

@@ -63,7 +63,7 @@ TESTS = {
     "vehicle": ["test_vehicle.py", "test_vehicle_engines.py", "test_vehicle_system.py", "test_vehicle_mutants.py"],
     # test_audit_io.py: the measured-data reader (fit.read_measured, MeasuredData) is tested there
     "fit": ["test_fit.py", "test_fit_kernel.py", "test_fit_converged.py", "test_properties.py", "test_audit_io.py",
-            "test_fit_mutants.py"],
+            "test_fit_mutants.py", "test_fit_mutants_b.py"],
     # test_discovery.py is left out: it exercises effects only through the evidence workflow, about 20 s
     # of tests per mutant (a full run would take hours of one core)
     "effects": ["test_effects.py", "test_effects_mutants.py"],
