@@ -130,6 +130,18 @@ def _chain():
                                        "c": {"name": "c2", "value": 6e2}}]})
 
 
+def _three():
+    """Three masses in a chain from the seat (20 kg each)."""
+    return model_from_dict({"name": "three", "stht_output": "m3",
+                            "masses": [{"name": f"m{i}", "value": 20.0} for i in (1, 2, 3)],
+                            "links": [{"between": ["seat", "m1"], "k": {"name": "k1", "value": 8e4},
+                                       "c": {"name": "c1", "value": 1e3}},
+                                      {"between": ["m1", "m2"], "k": {"name": "k2", "value": 4e4},
+                                       "c": {"name": "c2", "value": 5e2}},
+                                      {"between": ["m2", "m3"], "k": {"name": "k3", "value": 4e4},
+                                       "c": {"name": "c3", "value": 5e2}}]})
+
+
 @pytest.fixture   # per test: mutmut runs only the tests that call the mutated code themselves
 def chain_ensemble():
     model = _chain()
@@ -921,6 +933,17 @@ class _FakeMerit:
         return self.fun(u), self.grad(u), self.hess(u)
 
 
+def _flat_search(st, rng):
+    """A search of the one-mass body on a merit that LM cannot move (zero gradient; value u[0]):
+    every child stays where it was put."""
+    from seatvib.fit import ParamMap, _search
+
+    model = _sdof()
+    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
+    mer = _FakeMerit(lambda u: u[:, 0] + 10.0, np.zeros_like, lambda u: np.repeat(np.eye(2)[None], len(u), axis=0), pm)
+    return _search(mer, rng, st)
+
+
 def test_ga_polish_holds_the_bounds():
     """The GA's SLSQP polish with the stiffness bound below the data's k: the result is the best
     body on that bound (no worse than a fine grid over c with k on it), not the unbounded optimum
@@ -943,15 +966,10 @@ def test_basin_hopping_at_infinite_temperature_always_moves_the_chain():
     """Metropolis over local minima: at an infinite temperature a chain takes every child, worse or
     better, so every Gaussian kick is a kick of the previous child. The merit here is flat for LM
     (zero gradient: every child stays where it was put), its value u[0]."""
-    from seatvib.fit import ParamMap, _search
-
-    model = _sdof()
-    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
-    mer = _FakeMerit(lambda u: u[:, 0] + 10.0, np.zeros_like, lambda u: np.repeat(np.eye(2)[None], len(u), axis=0), pm)
     st = ConvergedSettings(n_starts=4, max_iter=20, hop_chains=1, hop_children=1, hop_rounds=40, hop_coords=2,
                            hop_sigma=1e-3, hop_temperature=1e12, stall_rounds=40, hop_islands=1, hop_confirm=1,
                            polish_top=1, polish_iter=1, slsqp_top=0)
-    sr = _search(mer, np.random.default_rng(5), st)
+    sr = _flat_search(st, np.random.default_rng(5))
     kids = sr.u[sr.origin == 2]
     assert len(kids) == 40
     prev = kids[:-1]
@@ -1125,14 +1143,7 @@ def test_to_u_projects_masses_in_order_keeping_the_later_ones():
     mass that still fits (the remaining total is that of the projected masses)."""
     from seatvib.fit import ParamMap
 
-    model = model_from_dict({"name": "three", "stht_output": "m3",
-                             "masses": [{"name": f"m{i}", "value": 20.0} for i in (1, 2, 3)],
-                             "links": [{"between": ["seat", "m1"], "k": {"name": "k1", "value": 8e4},
-                                        "c": {"name": "c1", "value": 1e3}},
-                                       {"between": ["m1", "m2"], "k": {"name": "k2", "value": 4e4},
-                                        "c": {"name": "c2", "value": 5e2}},
-                                       {"between": ["m2", "m3"], "k": {"name": "k3", "value": 4e4},
-                                        "c": {"name": "c3", "value": 5e2}}]})
+    model = _three()
     b = Bounds.from_config(model, {**BOUNDS_CFG, "overrides": {"m1": [5.0, 30.0]}})
     pm = ParamMap(model, b, 60.0)
     th = np.array([45.0, 10.0, 5.0, 8e4, 4e4, 4e4, 1e3, 5e2, 5e2])   # m1 above 30 kg; the sum is 60 kg
@@ -1302,22 +1313,12 @@ def test_ga_history_is_the_best_objective_per_generation():
     assert res.history["J1*"][-1] == pytest.approx(res.J_star[0], rel=1e-12)
 
 
-def _flat_search(st, U_coords=2, seed=5):
-    """A search on a merit that LM cannot move (zero gradient; value u[0]): every child stays where it was put."""
-    from seatvib.fit import ParamMap, _search
-
-    model = _sdof()
-    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
-    mer = _FakeMerit(lambda u: u[:, 0] + 10.0, np.zeros_like, lambda u: np.repeat(np.eye(2)[None], len(u), axis=0), pm)
-    return _search(mer, np.random.default_rng(seed), st)
-
-
 FLAT = dict(n_starts=4, max_iter=20, hop_chains=2, hop_children=2, hop_rounds=10, hop_coords=2, hop_sigma=1e-3,
             stall_rounds=40, hop_islands=1, hop_confirm=1, polish_top=1, polish_iter=1, slsqp_top=0)
 
 
 def test_search_origins_are_integer_codes_and_fresh_draws_are_independent_per_coordinate():
-    sr = _flat_search(ConvergedSettings(**FLAT))
+    sr = _flat_search(ConvergedSettings(**FLAT), np.random.default_rng(5))
     assert sr.origin.dtype.kind == "i" and set(np.unique(sr.origin)) == {0, 2}
     kids = sr.u[sr.origin == 2]
     # half the children are drawn afresh in their perturbed coordinates: independently, never all equal
@@ -1325,7 +1326,7 @@ def test_search_origins_are_integer_codes_and_fresh_draws_are_independent_per_co
 
 
 def test_search_without_rounds_reports_none():
-    sr = _flat_search(ConvergedSettings(**{**FLAT, "hop_rounds": 0}))
+    sr = _flat_search(ConvergedSettings(**{**FLAT, "hop_rounds": 0}), np.random.default_rng(5))
     assert sr.n_rounds == 0 and not np.any(sr.origin == 2)
 
 
@@ -1478,13 +1479,8 @@ def test_metropolis_draws_one_acceptance_number_per_chain_and_round():
         def __getattr__(self, name):
             return getattr(self.g, name)
 
-    from seatvib.fit import ParamMap, _search
-
-    model = _sdof()
-    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
-    mer = _FakeMerit(lambda u: u[:, 0] + 10.0, np.zeros_like, lambda u: np.repeat(np.eye(2)[None], len(u), axis=0), pm)
     rng = Spy(np.random.default_rng(2))
-    sr = _search(mer, rng, ConvergedSettings(**{**FLAT, "hop_chains": 3, "hop_rounds": 6}))
+    sr = _flat_search(ConvergedSettings(**{**FLAT, "hop_chains": 3, "hop_rounds": 6}), rng)
     assert sr.n_rounds == 6
     assert None not in rng.sizes and rng.sizes.count(3) == 6
 

@@ -19,8 +19,7 @@ import pytest
 
 from seatvib.fit import (Bounds, Ensemble, EnsembleSettings, ParamMap, PhysicalConstraints, check_physical,
                          identifiability, is_physical, lm_batched)
-from seatvib.models import model_from_dict
-from test_fit_mutants import BOUNDS_CFG, _chain, _data, _FakeMerit, _quad, _sdof
+from test_fit_mutants import BOUNDS_CFG, _chain, _data, _FakeMerit, _quad, _sdof, _three
 
 
 # ----------------------------------------------------------------- identifiability
@@ -206,17 +205,6 @@ def test_identifiable_gives_no_ratio_against_a_prior_of_zero_width():
 
 
 # ----------------------------------------------------------------- ParamMap
-def _three():
-    return model_from_dict({"name": "three", "stht_output": "m3",
-                            "masses": [{"name": f"m{i}", "value": 20.0} for i in (1, 2, 3)],
-                            "links": [{"between": ["seat", "m1"], "k": {"name": "k1", "value": 8e4},
-                                       "c": {"name": "c1", "value": 1e3}},
-                                      {"between": ["m1", "m2"], "k": {"name": "k2", "value": 4e4},
-                                       "c": {"name": "c2", "value": 5e2}},
-                                      {"between": ["m2", "m3"], "k": {"name": "k3", "value": 4e4},
-                                       "c": {"name": "c3", "value": 5e2}}]})
-
-
 @pytest.mark.parametrize("s01", [(0.5, 0.25), (0.3, 0.6)])
 def test_mass_map_is_mirror_symmetric_also_where_a_bound_meets_the_remaining_total(s01):
     """Stick breaking is symmetric under m -> lo + hi - m with s -> 1 - s and the total

@@ -515,7 +515,8 @@ def identifiability(model: LumpedModel, theta: np.ndarray, data: MeasuredData, b
     s^2 = |r|^2 / (n_res - n_free), cov(ln theta) ~ s^2 (J^T J)^+; ``rel_sd`` is its square root
     (a relative 1-sigma), ``sensitivity`` the column norm of J. Poorly determined directions show
     as a huge ``rel_sd``; a parameter along a direction the data do not see at all (an
-    eigenvalue of J^T J below 1e-12 of the largest, dropped by the pseudo-inverse) as inf. ``at_bound`` flags parameters within 1 % (in encoded space) of a bound.
+    eigenvalue of J^T J below 1e-12 of the largest, dropped by the pseudo-inverse) as inf.
+    ``at_bound`` flags parameters within 1 % (in encoded space) of a bound.
     """
     theta = np.asarray(theta, dtype=float)
     P = theta.size
