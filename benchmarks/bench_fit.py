@@ -13,6 +13,9 @@ In one run, on the same data (Boileau, Table 1) and the paper's own bounds (``fi
 3. The physical fit (``fit_converged`` with ``fit.physical``, the default refit) and the ensemble
    (``seatvib.fit.ensemble``, config ``fit.ensemble``) around it: J reached and time, and their sum
    against the 60 s target for the whole converged fit.
+4. One merit evaluation under the physical rules (200 random starts, value, gradient, Gauss-Newton
+   Hessian): the compiled path (``_Merit(method="kernel")``: the data terms, the static deflections
+   and the penalty assembly in numba) against the numpy path (``method="numpy"``).
 
 Timing protocol: benchmarks/timing.py (set-up outside the timed region, a warm-up, the same
 number of runs per side, median with min-max, load noted). The whole fits are warmed up with a
@@ -127,12 +130,21 @@ def main():
     # 3. the physical fit (the default refit, config fit.physical) and the ensemble around it
     pc = PhysicalConstraints.from_config(cfg["physical"], total)
     fit_converged(model, data, bounds, total, tiny_cs, pc)
-    t_ph = measure(lambda: fit_converged(model, data, bounds, total, tiny_cs if args.smoke else cs, pc),
-                   runs=args.runs, warmup=0)
+    cs_ph = tiny_cs if args.smoke else cs
+    t_ph = measure(lambda: fit_converged(model, data, bounds, total, cs_ph, pc), runs=args.runs, warmup=0)
     phys = t_ph.result
     t_en = measure(lambda: ensemble(model, data, bounds, total, phys.theta, es, pc), runs=args.runs, warmup=0)
     en = t_en.result
     whole = t_ph.median + t_en.median
+
+    # 4. one merit evaluation under the physical rules, compiled against numpy
+    pm_ph = ParamMap(model, pc.apply_to_bounds(model, bounds), total)
+    u_ph = pm_ph.random(np.random.default_rng(2), 200)
+    mk = _Merit(pm_ph, res, "J3", constraints=pc, method="kernel")
+    mn = _Merit(pm_ph, res, "J3", constraints=pc, method="numpy")
+    t = compare({"k": lambda: mk(u_ph), "n": lambda: mn(u_ph)}, runs=max(args.runs, 5 if args.smoke else 20),
+                warmup=args.warmup)
+    t_mk, t_mn = t["k"], t["n"]
     target_s = 60.0   # issue 9 item 5: the whole converged fit
     verdict = "met" if whole <= target_s else "not met"
 
@@ -196,6 +208,16 @@ def main():
                  f"target {target_s:.0f} s: {verdict}",
                  f"the paper's GA `fit_paper` ({ga.pop_size}×{ga.n_gen}, paper bounds, no physical rules): {t_ga.text()}",
                  f"{whole / t_ga.median:.3g}× the GA's time (the GA timed in the same run)"),
+        "",
+        f"## One merit evaluation under the physical rules ({len(u_ph)} random starts: J3, gradient, Gauss-Newton "
+        "Hessian, penalties)",
+        "",
+        f"Compiled (`method=\"kernel\"`): {t_mk.text()}; numpy (`method=\"numpy\"`): {t_mn.text()}; "
+        f"ratio {ratio_text(t_mn, t_mk)}.",
+        "",
+        headline("one merit evaluation under the physical rules (200 starts: value, gradient, GN Hessian, penalties)",
+                 f"{t_mk.text()}, compiled data terms, static deflections and penalty assembly",
+                 f"the numpy path (`method=\"numpy\"`): {t_mn.text()}", (t_mn, t_mk)),
         "",
         headline(f"one objective (J3) from {n_local} random starts, ≤ {it} iterations each",
                  f"{t_lm.text()}, `lm_batched`, best J3 {J_lm.min():.4g}",

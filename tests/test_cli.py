@@ -647,3 +647,15 @@ def test_progress_bar_only_on_a_terminal_and_not_with_quiet(monkeypatch):
 @pytest.mark.parametrize("text,seconds", [("14400", 14400.0), ("4h", 14400.0), ("240min", 14400.0), ("90 s", 90.0)])
 def test_duration_option_units(text, seconds):
     assert math.isclose(cli.duration(text), seconds)
+
+
+def test_fit_help_defaults_are_the_settings_defaults():
+    """The help text's search defaults are ConvergedSettings' own."""
+    from seatvib.fit import ConvergedSettings
+
+    p = cli.build_parser()
+    sub = next(a for a in p._actions if a.__class__.__name__ == "_SubParsersAction").choices["fit"]
+    text = " ".join(sub.format_help().split())
+    assert f"default {ConvergedSettings.n_starts})" in text
+    assert f"at most {ConvergedSettings.hop_rounds} basin-hopping rounds" in text
+    assert f"(default {ConvergedSettings.hop_rounds};" in text

@@ -49,3 +49,45 @@ def test_kernel_gradient_is_the_derivative_of_J(paper_model, boileau, population
         Jm = objectives(paper_model, pm.of_s(s - e)[0], boileau)[0]
         for i in range(3):
             assert got[i][1][0, a] == pytest.approx((Jp[i] - Jm[i]) / (2 * h), rel=1e-5, abs=1e-9 * abs(Jp[i]))
+
+
+PHYSICAL = {"max_static_deflection_m": 0.05, "band_max_hz": 20.0, "min_damping_ratio_above_band": 0.2,
+            "min_damping_ratio_in_band": 0.2}
+
+
+def test_static_kernel_equals_numpy_violations(paper_model, population):
+    """The compiled static deflections and their derivatives against the numpy path, on a population
+    with links far past and well inside the limit (both signs of the extension)."""
+    from seatvib.fit import PhysicalConstraints
+
+    theta, _ = population
+    pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
+    for margin in (0.0, 1e-3):
+        c_n, d_n = pc.violations(paper_model, theta, jac=True, margin=margin, method="numpy")
+        c_k, d_k = pc.violations(paper_model, theta, jac=True, margin=margin, method="kernel")
+        L = paper_model.n_links
+        assert np.any(c_n[:, :L] > 0) and np.any(c_n[:, :L] < -0.5)
+        np.testing.assert_allclose(c_k, c_n, rtol=1e-10, atol=1e-12)
+        sc = np.max(np.abs(d_n), axis=(1, 2), keepdims=True)
+        assert np.all(np.abs(d_k - d_n) <= 1e-9 * sc)
+        np.testing.assert_allclose(c_k, pc.violations(paper_model, theta, margin=margin), rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["J2", "eq15", "loglik"])
+def test_penalty_kernel_equals_numpy_merit(paper_model, boileau, kind):
+    """The whole merit under the physical rules (value, gradient, GN Hessian): compiled against numpy,
+    on starts where many penalties are active."""
+    from seatvib.fit import PhysicalConstraints, _Merit
+
+    pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
+    pm = ParamMap(paper_model, Bounds.from_config(paper_model, BOUNDS), 60.98)
+    u = pm.random(np.random.default_rng(6), 30)
+    scale = "log" if kind == "loglik" else "abs"
+    kw = {"J_star": np.array([1e-4, 2e4, 60.0])} if kind == "eq15" else {}
+    got = _Merit(pm, _Residuals(paper_model, boileau, scale), kind, constraints=pc, method="kernel", **kw)(u)
+    ref = _Merit(pm, _Residuals(paper_model, boileau, scale), kind, constraints=pc, method="numpy", **kw)(u)
+    th, _ = pm(u)
+    assert np.mean(np.any(pc.violations(paper_model, th) > 0, axis=1)) > 0.5
+    for a, b in zip(ref, got):
+        sc = np.max(np.abs(a), axis=tuple(range(1, a.ndim)), keepdims=True) if a.ndim > 1 else np.abs(a)
+        assert np.all(np.abs(a - b) <= 1e-9 * sc), np.max(np.abs(a - b) / sc)

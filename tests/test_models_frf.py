@@ -189,3 +189,29 @@ def test_modes_table_of_published_body(paper_model, wan_model):
     assert len(hi) == 1 and hi.dominant_segment.iloc[0] == "Chest" and 0.25 < hi.damping_ratio.iloc[0] < 0.35
     both = modes_table({"published": (paper_model, paper_model.defaults), "wan": (wan_model, wan_model.defaults)})
     assert set(both.body) == {"published", "wan"}
+
+
+def test_root_vectors_are_null_vectors_and_give_the_eigen_derivatives(paper_model):
+    """root_vectors (inverse iteration at a computed root) against the first-order eigenvectors:
+    the same direction up to a phase, (lambda^2 M + lambda C + K) phi ~ 0, and the same
+    d lambda / d theta for every root."""
+    from seatvib.frf import Eigen, eigen, root_vectors
+
+    rng = np.random.default_rng(4)
+    th = paper_model.defaults * rng.uniform(0.5, 2, size=(4, 20))
+    e = eigen(paper_model, th)
+    N, R, n = e.shape.shape
+    lam = e.lam.ravel()
+    rep = np.repeat(np.arange(N), R)
+    M, C, K = e.M[rep], e.C[rep], e.K[rep]
+    phi = root_vectors(M, C, K, lam)
+    np.testing.assert_allclose(np.linalg.norm(phi, axis=1), 1.0, rtol=1e-12)
+    Q = lam[:, None, None] ** 2 * M + lam[:, None, None] * C + K
+    resid = np.linalg.norm((Q @ phi[..., None])[..., 0], axis=1) / np.linalg.norm(Q, axis=(1, 2))
+    assert resid.max() < 1e-10
+    # the same direction as the first-order eigenvectors: |<phi_eig, phi>| = 1 (unit vectors)
+    overlap = np.abs(np.einsum("ki,ki->k", np.conj(e.shape.reshape(-1, n)), phi))
+    np.testing.assert_allclose(overlap, 1.0, atol=1e-9)
+    d_eig = e.d_lambda(paper_model)
+    d_inv = Eigen(e.lam, phi.reshape(N, R, n), e.M, e.C, e.K).d_lambda(paper_model)
+    np.testing.assert_allclose(d_inv, d_eig, rtol=1e-8, atol=1e-10 * np.abs(d_eig).max())

@@ -164,6 +164,110 @@ def data_terms(theta, Jm, dkc, w, y, use, log_scale, q_out, ia, ib, seat_link,
                     H[s, k, b, a] = Hl[k, a, b]
 
 
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def penalty_terms(c, dc, Jm, dkc, wgt, f, g, H):  # pragma: no cover - compiled
+    """Add the squared-hinge penalty of the physical constraints in the search coordinates s.
+
+    c (S, Q) normalised constraint values, dc (S, Q, P) dc/dtheta, Jm and dkc the sparse
+    dtheta/ds as in :func:`data_terms`, wgt the penalty weight w. For every active residual
+    rho = w c (c > 0) adds rho^2 to f (S,), 2 rho drho/ds to g (S, U) and the Gauss-Newton
+    2 drho/ds drho/ds^T to H (S, U, U), in place; inactive ones add nothing. The same as the
+    einsum path of ``seatvib.fit._Merit`` (tested)."""
+    S, Q = c.shape
+    n = Jm.shape[1]
+    nm = n - 1
+    U = g.shape[1]
+    d = np.empty(U)
+    for s in range(S):
+        for q in range(Q):
+            if c[s, q] > 0:
+                r = wgt * c[s, q]
+                f[s] += r * r
+                for j in range(nm):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += dc[s, q, i] * Jm[s, i, j]
+                    d[j] = wgt * acc
+                for j in range(U - nm):
+                    d[nm + j] = wgt * (dc[s, q, n + j] * dkc[s, j])
+                for a in range(U):
+                    g[s, a] += 2 * r * d[a]
+                    for b in range(U):
+                        H[s, a, b] += 2 * d[a] * d[b]
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def static_terms(theta, D, g, limit, margin, c, dc):  # pragma: no cover - compiled
+    """Static-deflection constraints and their derivatives, the body on a rigid seat under g.
+
+    theta (S, P) = (m_1..m_n, k_1..k_L, ...); D (L, n) link incidence (``LumpedModel.incidence``).
+    K = D^T diag(k) D, z = -g K^-1 m, ext = D z (K inverted by Cholesky: K is positive
+    definite). Writes c (S, L) = |ext| / limit - 1 + margin and dc (S, L, P) = dc/dtheta
+    (dext/dm_i = -g D K^-1 e_i, dext/dk_l = -D K^-1 D_l^T ext_l, zero for the dampers); the same
+    as ``LumpedModel.static_deflection`` and the numpy path of ``PhysicalConstraints.violations``
+    (tested)."""
+    S = theta.shape[0]
+    L, n = D.shape
+    K = np.empty((n, n))
+    R = np.empty((n, n))
+    Ki = np.empty((n, n))
+    DK = np.empty((L, n))
+    ext = np.empty(L)
+    for s in range(S):
+        for i in range(n):
+            for j in range(n):
+                acc = 0.0
+                for l in range(L):
+                    acc += D[l, i] * theta[s, n + l] * D[l, j]
+                K[i, j] = acc
+        # Cholesky K = R^T R (R upper), then K^-1 column by column
+        for i in range(n):
+            for j in range(i, n):
+                acc = K[i, j]
+                for k in range(i):
+                    acc -= R[k, i] * R[k, j]
+                if j == i:
+                    R[i, i] = np.sqrt(acc)
+                else:
+                    R[i, j] = acc / R[i, i]
+            for j in range(i):
+                R[i, j] = 0.0
+        for col in range(n):
+            y = np.zeros(n)
+            for i in range(n):       # R^T y = e_col
+                acc = 1.0 if i == col else 0.0
+                for k in range(i):
+                    acc -= R[k, i] * y[k]
+                y[i] = acc / R[i, i]
+            for i in range(n - 1, -1, -1):   # R x = y
+                acc = y[i]
+                for k in range(i + 1, n):
+                    acc -= R[i, k] * Ki[k, col]
+                Ki[i, col] = acc / R[i, i]
+        for l in range(L):
+            for j in range(n):
+                acc = 0.0
+                for i in range(n):
+                    acc += D[l, i] * Ki[i, j]
+                DK[l, j] = acc
+            acc = 0.0
+            for j in range(n):
+                acc += DK[l, j] * theta[s, j]
+            ext[l] = -g * acc
+        for l in range(L):
+            sg = 1.0 if ext[l] > 0 else (-1.0 if ext[l] < 0 else 0.0)
+            c[s, l] = abs(ext[l]) / limit - 1.0 + margin
+            for p in range(dc.shape[2]):
+                dc[s, l, p] = 0.0
+            for i in range(n):
+                dc[s, l, i] = sg * (-g * DK[l, i]) / limit
+            for j in range(L):
+                acc = 0.0
+                for i in range(n):
+                    acc += DK[l, i] * D[j, i]
+                dc[s, l, n + j] = sg * (-acc * ext[j]) / limit
+
+
 def link_tables(links, n: int):
     """ia, ib (indices into [seat, m_1..m_n]) and seat_link flags of a model's links."""
     ia = np.array([i + 1 for i, _ in links], dtype=np.int64)

@@ -1162,10 +1162,10 @@ def _add_fit(sub) -> None:
                                                         "mapping; mass ranges are fractions of --total-mass")
     g.add_argument("--settings", metavar="CONFIG", help="search settings: fit.converged of a workflow config or a "
                                                         "YAML of that mapping (default: the workflow's defaults, "
-                                                        "300 starts, 14 basin-hopping rounds)")
+                                                        "300 starts, at most 60 basin-hopping rounds)")
     g.add_argument("--starts", type=integer(1), default=None, help="random starts per objective (default 300)")
     g.add_argument("--hop-rounds", type=integer(0), default=None,
-                   help="basin-hopping rounds at most (default 14; 0: the multistart and the polish only)")
+                   help="basin-hopping rounds at most (default 60; 0: the multistart and the polish only)")
     g = p.add_argument_group("the paper's GA (--method ga)")
     g.add_argument("--ga-pop", type=integer(2), default=None, help="GA population (default 100, as the workflow)")
     g.add_argument("--ga-gen", type=integer(1), default=None, help="GA generations (default 300, as the workflow)")

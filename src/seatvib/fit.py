@@ -793,16 +793,27 @@ class PhysicalConstraints:
         return Bounds(lo, hi, bounds.log.copy())
 
     def violations(self, model: LumpedModel, theta: np.ndarray, jac: bool = False, margin: float = 0.0,
-                   all_jac: bool = False):
+                   all_jac: bool = False, method: str = "auto"):
         """Normalised constraint values c (S, Q) (feasible: c <= -margin) and optionally dc/dtheta (S, Q, P).
 
         Static deflection: |ext_l| / limit - 1 per link. Modes: (zeta_min - zeta) / zeta_min per
         root above the band (-1 for roots at or below it). Mass ranges are bounds, not listed.
+        ``method``: with ``jac``, the static deflections and their derivatives by the compiled
+        kernel (``'kernel'``; ``'auto'``: when numba is installed) or by numpy (``'numpy'``).
         """
         theta = np.atleast_2d(theta)
         S, P = theta.shape
         cs, js = [], []
-        if self.max_static_deflection_m is not None:
+        kern = _kernel() if jac and method in ("auto", "kernel") else None
+        if self.max_static_deflection_m is not None and kern is not None:
+            D, _ = model.incidence()
+            c = np.empty((S, model.n_links))
+            d = np.empty((S, model.n_links, P))
+            kern.static_terms(np.ascontiguousarray(theta, dtype=float), np.ascontiguousarray(D), float(self.g),
+                              float(self.max_static_deflection_m), float(margin), c, d)
+            cs.append(c)
+            js.append(d)
+        elif self.max_static_deflection_m is not None:
             z, ext = model.static_deflection(theta, self.g)
             c = np.abs(ext) / self.max_static_deflection_m - 1.0 + margin
             cs.append(c)
@@ -829,27 +840,27 @@ class PhysicalConstraints:
                 zmin = np.where(ruled, zmin, 1.0)
                 return np.where(ruled, (zmin - zeta) / zmin + margin, -1.0), zmin, ruled
 
-            # eigenvalues of every body; eigenvectors (for derivatives) only of the bodies with
-            # an active rule, which are few
-            c, zmin, _ = rule(eigen(model, theta, vectors=False))
+            # eigenvalues of every body (no vectors); the eigenvectors the derivatives need, of
+            # the active roots only (few), by inverse iteration (frf.root_vectors)
+            e = eigen(model, theta, vectors=False)
+            c, zmin, ruled = rule(e)
             if jac:
                 dc = np.zeros(c.shape + (P,))
-                rows = np.arange(S) if all_jac else np.flatnonzero(np.any(c > 0, axis=1))
-                if rows.size:
-                    e = eigen(model, theta[rows])
-                    cr, zr, rr = rule(e)
-                    c[rows], zmin[rows] = cr, zr
-                    sa, ra = np.nonzero(cr > -np.inf) if all_jac else np.nonzero(cr > 0)
-                    if sa.size:
-                        sub = type(e)(e.lam[sa, ra][:, None], e.shape[sa, ra][:, None], e.M[sa], e.C[sa], e.K[sa])
-                        dl = sub.d_lambda(model)[:, 0]                   # (k, P)
-                        lam = e.lam[sa, ra][:, None]
-                        a = np.abs(lam)
-                        da = (np.conj(lam) * dl).real / a
-                        dzeta = -(dl.real * a - lam.real * da) / a**2
-                        # a root without a rule has c = -1 and no derivative; a ruled root damped
-                        # more than twice its limit also has c <= -1, and keeps its derivative
-                        dc[rows[sa], ra] = np.where(rr[sa, ra][:, None], -dzeta / zr[sa, ra][:, None], 0.0)
+                sa, ra = np.nonzero(ruled if all_jac else c > 0)
+                if sa.size:
+                    from .frf import root_vectors
+
+                    lam = e.lam[sa, ra]
+                    M_, C_, K_ = e.M[sa], e.C[sa], e.K[sa]
+                    sub = type(e)(lam[:, None], root_vectors(M_, C_, K_, lam)[:, None], M_, C_, K_)
+                    dl = sub.d_lambda(model)[:, 0]                       # (k, P)
+                    lam = lam[:, None]
+                    a = np.abs(lam)
+                    da = (np.conj(lam) * dl).real / a
+                    dzeta = -(dl.real * a - lam.real * da) / a**2
+                    # a root without a rule has c = -1 and no derivative; a ruled root damped
+                    # more than twice its limit also has c <= -1, and keeps its derivative
+                    dc[sa, ra] = -dzeta / zmin[sa, ra][:, None]
                 js.append(dc)
             cs.append(c)
         if not cs:
@@ -1107,14 +1118,32 @@ class _Merit:
         else:
             raise ValueError(f"unknown merit kind {self.kind!r}")
         if self.constraints is not None:
-            c, dc = self.constraints.violations(self.pmap.model, theta, jac=True, margin=self.constraints.margin)
+            c, dc = self.constraints.violations(self.pmap.model, theta, jac=True, margin=self.constraints.margin,
+                                                method=self.method)
             w = self.constraints.penalty_weight
+            kern = _kernel() if self.method in ("auto", "kernel") else None
+            if kern is not None:
+                n, L = self.pmap.model.n_dof, self.pmap.model.n_links
+                idx = np.arange(2 * L)
+                f, g, H = (np.array(x, dtype=float, order="C") for x in (f, g, H))
+                kern.penalty_terms(np.ascontiguousarray(c), np.ascontiguousarray(dc),
+                                   np.ascontiguousarray(Jt[:, :n, :n - 1]),
+                                   np.ascontiguousarray(Jt[:, n + idx, n - 1 + idx]), float(w), f, g, H)
+                return f, g, H
             act = c > 0
             rho = w * np.where(act, c, 0.0)
-            drho = w * np.where(act[..., None], dc, 0.0) @ Jt   # (S, Q, U)
             f = f + np.sum(rho**2, axis=1)
-            g = g + 2 * np.einsum("squ,sq->su", drho, rho)
-            H = H + 2 * np.einsum("squ,sqv->suv", drho, drho)
+            n_act = int(act.sum(axis=1).max(initial=0))
+            if n_act:   # the active residuals only (a few of Q per body), moved to the front
+                q = np.argsort(~act, axis=1, kind="stable")[:, :n_act]                # (S, n_act)
+                r_a = np.take_along_axis(rho, q, axis=1)                             # 0 where inactive
+                d_a = w * np.take_along_axis(dc, q[..., None], axis=1)               # (S, n_act, P)
+                d_a = np.where(np.take_along_axis(act, q, axis=1)[..., None], d_a, 0.0)
+                # einsum sums in order, so the zero padding (n_act depends on the batch) adds
+                # exact zeros: each row as alone (matmul's blocking could change the rounding)
+                d_a = np.einsum("sqp,spu->squ", d_a, Jt)                              # (S, n_act, U)
+                g = g + 2 * np.einsum("sq,squ->su", r_a, d_a)
+                H = H + 2 * np.einsum("squ,sqv->suv", d_a, d_a)
         return f, g, H
 
 

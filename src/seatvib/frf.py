@@ -288,6 +288,28 @@ class Eigen:
         return -num / den[..., None]
 
 
+def root_vectors(M: np.ndarray, C: np.ndarray, K: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """Displacement eigenvectors of given simple roots, by one step of inverse iteration.
+
+    ``M``, ``C``, ``K`` (k, n, n) and ``lam`` (k,) a root of det(lambda^2 M + lambda C + K) = 0
+    each (e.g. from ``eigen(..., vectors=False)``). Solves (lambda^2 M + lambda C + K) x = b
+    for a fixed b: the matrix is singular up to the rounding of lambda, so x is the null vector
+    to about that rounding (one step of inverse iteration at the eigenvalue itself; Golub & Van
+    Loan, Matrix Computations, 7.6.1). Returns (k, n) complex, unit 2-norm, sign/phase
+    arbitrary. Many times cheaper than the eigenvectors of the first-order form, and
+    what :meth:`Eigen.d_lambda` needs for a few active roots.
+    """
+    lam = np.asarray(lam)
+    n = M.shape[-1]
+    Q = lam[:, None, None] ** 2 * M + lam[:, None, None] * C + K
+    b = np.broadcast_to(1.0 + 0.1 * np.arange(n), (lam.size, n))[..., None].astype(complex)
+    try:
+        x = np.linalg.solve(Q, b)[..., 0]
+    except np.linalg.LinAlgError:   # lambda exact to the last bit: Q singular; shift by an ulp-sized step
+        x = np.linalg.solve(Q + 1e-14 * np.abs(Q).max(axis=(1, 2))[:, None, None] * np.eye(n), b)[..., 0]
+    return x / np.linalg.norm(x, axis=-1, keepdims=True)
+
+
 def eigen(model: LumpedModel, theta: np.ndarray, vectors: bool = True) -> Eigen:
     """Batched eigen-analysis of the body on a fixed seat (first-order form, one LAPACK call).
 
