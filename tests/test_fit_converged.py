@@ -196,6 +196,20 @@ def test_ensemble_draws_are_feasible_and_round_trip(wan_fits, wan_model, boileau
     assert {"parameter", "combination"} == set(idf.kind) and idf.ratio.notna().any()
 
 
+@pytest.mark.slow
+def test_ensemble_gives_up_when_no_walker_starts_inside_the_prior(wan_fits, wan_model, boileau, monkeypatch):
+    """The walkers' initial ball is drawn a bounded number of times: a posterior whose prior rejects every
+    draw near the mode ends in a clear error, not an endless loop."""
+    import seatvib.fit as fitmod
+
+    b, pc, fits = wan_fits
+    monkeypatch.setattr(fitmod, "ENSEMBLE_START_TRIES", 3)
+    monkeypatch.setattr(fitmod._Posterior, "in_prior", lambda self, x: np.zeros(np.atleast_2d(x).shape[0], bool))
+    with pytest.raises(RuntimeError, match="only 0 of 30 walkers could be started inside the prior.*3 x 120 draws"):
+        ensemble(wan_model, boileau, b, 60.67, fits[0].theta,
+                 EnsembleSettings(n_walkers=30, n_burn=10, n_steps=10, thin=1, n_prior=20), pc)
+
+
 # ----------------------------------------------------------------- the committed six-seed fits (issue 9 item 1)
 def _committed_spread(root, bounds: str):
     import pandas as pd

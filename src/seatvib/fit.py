@@ -794,7 +794,9 @@ class PhysicalConstraints:
 
     def violations(self, model: LumpedModel, theta: np.ndarray, jac: bool = False, margin: float = 0.0,
                    all_jac: bool = False, method: str = "auto"):
-        """Normalised constraint values c (S, Q) (feasible: c <= -margin) and optionally dc/dtheta (S, Q, P).
+        """Normalised constraint values c (S, Q) and optionally dc/dtheta (S, Q, P).
+
+        c includes ``+ margin``: a body meets every limit with the margin to spare when c <= 0.
 
         Static deflection: |ext_l| / limit - 1 per link. Modes: (zeta_min - zeta) / zeta_min per
         root above the band (-1 for roots at or below it). Mass ranges are bounds, not listed.
@@ -1723,8 +1725,13 @@ class EnsembleSettings:
         return cls(**out)
 
 
+#: rounds of draws for the walkers' initial ball (:func:`ensemble`) before it gives up
+ENSEMBLE_START_TRIES = 100
+
+
 class _Posterior:
-    """Log posterior on x = (m_1..m_{n-1} in kg, ln k, ln c): uniform prior within the bounds
+    """Log posterior on x = (the n-1 free masses in kg, ln k, ln c) -- the mass with the widest
+    range is eliminated by the exact sum, not m_n: uniform prior within the bounds
     (log-uniform for k and c; uniform on the mass-sum plane) and the physical constraints; the
     likelihood of log residuals with one unknown noise level per response, marginalised under a
     Jeffreys prior: ln L = -sum_j (n_j / 2) ln sum_f ln(model_jf / data_jf)^2."""
@@ -1993,9 +2000,15 @@ def ensemble(model: LumpedModel, data: MeasuredData, bounds: Bounds, total_mass:
     # initial ball: small relative scatter, kept inside the prior
     span = post.x_hi - post.x_lo
     p0 = []
-    while len(p0) < st.n_walkers:
+    for _ in range(ENSEMBLE_START_TRIES):
+        if len(p0) >= st.n_walkers:
+            break
         cand = x_map + rng.normal(0, 1e-3, size=(4 * st.n_walkers, ndim)) * span
         p0.extend(cand[post.in_prior(cand)])
+    if len(p0) < st.n_walkers:
+        raise RuntimeError(f"ensemble: only {len(p0)} of {st.n_walkers} walkers could be started inside the prior "
+                           f"and the physical rules near the posterior mode ({ENSEMBLE_START_TRIES} x "
+                           f"{4 * st.n_walkers} draws, scatter 1e-3 of each range)")
     p0 = np.array(p0[: st.n_walkers])
     sampler = emcee.EnsembleSampler(st.n_walkers, ndim, post, vectorize=True)
     sampler.random_state = np.random.RandomState(st.seed).get_state()
