@@ -203,11 +203,21 @@ def test_ensemble_gives_up_when_no_walker_starts_inside_the_prior(wan_fits, wan_
     import seatvib.fit as fitmod
 
     b, pc, fits = wan_fits
-    monkeypatch.setattr(fitmod, "ENSEMBLE_START_TRIES", 3)
+    monkeypatch.setattr(fitmod, "ENSEMBLE_START_ROUNDS", (3, 50))
+    settings = EnsembleSettings(n_walkers=30, n_burn=10, n_steps=10, thin=1, n_prior=20)
     monkeypatch.setattr(fitmod._Posterior, "in_prior", lambda self, x: np.zeros(np.atleast_2d(x).shape[0], bool))
     with pytest.raises(RuntimeError, match="only 0 of 30 walkers could be started inside the prior.*3 x 120 draws"):
-        ensemble(wan_model, boileau, b, 60.67, fits[0].theta,
-                 EnsembleSettings(n_walkers=30, n_burn=10, n_steps=10, thin=1, n_prior=20), pc)
+        ensemble(wan_model, boileau, b, 60.67, fits[0].theta, settings, pc)
+    # one draw inside every other round: it goes on past the first limit, and stops at the second
+    calls = []
+
+    def sparse(self, x):
+        calls.append(1)
+        return (np.arange(np.atleast_2d(x).shape[0]) == 0) & (len(calls) % 2 == 0)
+
+    monkeypatch.setattr(fitmod._Posterior, "in_prior", sparse)
+    with pytest.raises(RuntimeError, match="only 25 of 30 walkers could be started.*50 x 120 draws"):
+        ensemble(wan_model, boileau, b, 60.67, fits[0].theta, settings, pc)
 
 
 # ----------------------------------------------------------------- the committed six-seed fits (issue 9 item 1)

@@ -1725,8 +1725,10 @@ class EnsembleSettings:
         return cls(**out)
 
 
-#: rounds of draws for the walkers' initial ball (:func:`ensemble`) before it gives up
-ENSEMBLE_START_TRIES = 100
+#: rounds of draws for the walkers' initial ball (:func:`ensemble`): it gives up after the first
+#: number of rounds if no draw at all was inside the prior, and after the second in any case (a
+#: posterior mode on the edge of the rules can accept ~0.2 % of the draws: ~130 rounds)
+ENSEMBLE_START_ROUNDS = (100, 20000)
 
 
 class _Posterior:
@@ -2000,15 +2002,15 @@ def ensemble(model: LumpedModel, data: MeasuredData, bounds: Bounds, total_mass:
     # initial ball: small relative scatter, kept inside the prior
     span = post.x_hi - post.x_lo
     p0 = []
-    for _ in range(ENSEMBLE_START_TRIES):
-        if len(p0) >= st.n_walkers:
-            break
+    n_rounds = 0
+    while len(p0) < st.n_walkers:
+        if n_rounds >= ENSEMBLE_START_ROUNDS[1] or (n_rounds >= ENSEMBLE_START_ROUNDS[0] and not p0):
+            raise RuntimeError(f"ensemble: only {len(p0)} of {st.n_walkers} walkers could be started inside the "
+                               f"prior and the physical rules near the posterior mode ({n_rounds} x "
+                               f"{4 * st.n_walkers} draws, scatter 1e-3 of each range)")
         cand = x_map + rng.normal(0, 1e-3, size=(4 * st.n_walkers, ndim)) * span
         p0.extend(cand[post.in_prior(cand)])
-    if len(p0) < st.n_walkers:
-        raise RuntimeError(f"ensemble: only {len(p0)} of {st.n_walkers} walkers could be started inside the prior "
-                           f"and the physical rules near the posterior mode ({ENSEMBLE_START_TRIES} x "
-                           f"{4 * st.n_walkers} draws, scatter 1e-3 of each range)")
+        n_rounds += 1
     p0 = np.array(p0[: st.n_walkers])
     sampler = emcee.EnsembleSampler(st.n_walkers, ndim, post, vectorize=True)
     sampler.random_state = np.random.RandomState(st.seed).get_state()
