@@ -1576,3 +1576,45 @@ equivalents:
   mutated: Jo = np.empty((S, 4))
   reason: 'the kernel writes J[s, k] for k in range(3) only (its loops do not use J''s shape; numba types the array by dtype
     and rank) and terms returns Jo[:, i] for i < 3: the fourth column is allocated, never written and never read.'
+
+- module: fit
+  function: _search
+  mutant: seatvib.fit.x__search__mutmut_383
+  original: feasible = np.ones(top.size, dtype=bool)
+  mutated: feasible = np.ones(top.size, dtype=None)
+  reason: the flags are only read as `not ok` in the loop below; float ones are as true as boolean ones.
+
+- module: fit
+  function: _u_of_s
+  mutant: seatvib.fit.x__u_of_s__mutmut_12
+  original: return np.arcsin(np.clip(2.0 * np.asarray(s, dtype=float) - 1.0, -1.0, 1.0))
+  mutated: return np.arcsin(np.clip(2.0 * np.asarray(s, dtype=None) - 1.0, -1.0, 1.0))
+  reason: 2.0 * s is float64 for float, integer and boolean s alike, with the same values, so the cast before it changes nothing.
+
+- module: fit
+  function: is_physical
+  mutant: seatvib.fit.x_is_physical__mutmut_35
+  original: lam = eigen(model, theta[idx], vectors=False).lam
+  mutated: lam = eigen(model, theta[idx], vectors=None).lam
+  reason: seatvib.frf.eigen tests `if not vectors`; None takes the eigenvalues-only branch as False does, the same eigenvalues.
+
+- module: fit
+  function: Ensemble.identifiable
+  mutant: seatvib.fit.xǁEnsembleǁidentifiable__mutmut_25
+  original: prior = pd.concat([pd.DataFrame(self.prior_draws, columns=self.param_names), self.derived("prior")], axis=1)
+  mutated: prior = pd.concat([pd.DataFrame(self.prior_draws, columns=self.param_names), self.derived("XXpriorXX")], axis=1)
+  reason: Ensemble.derived takes the prior draws for any which other than 'posterior', so derived('XXpriorXX') is derived('prior').
+
+- module: fit
+  function: Ensemble.identifiable
+  mutant: seatvib.fit.xǁEnsembleǁidentifiable__mutmut_34
+  original: b = prior[col].to_numpy(float) if col in prior else np.full(1, np.nan)
+  mutated: b = prior[col].to_numpy(None) if col in prior else np.full(1, np.nan)
+  reason: the columns are float64 (parameter draws and body_summary values), so to_numpy(None) returns the same float64 array.
+
+- module: fit
+  function: PhysicalConstraints.violations
+  mutant: seatvib.fit.xǁPhysicalConstraintsǁviolations__mutmut_211
+  original: c = np.full((S, 0), -1.0)
+  mutated: c = np.full((S, 0), -2.0)
+  reason: the array has no columns, so its fill value is never stored or read; the result is the same empty (S, 0) array.

@@ -331,3 +331,73 @@ def test_merit_terms_do_not_depend_on_the_dtype_of_theta(method):
         for i in want:
             for j in range(3):
                 np.testing.assert_array_equal(got[i][j], want[i][j], err_msg=f"{dt.__name__} {i} {j}")
+
+
+# ----------------------------------------------------------------- seed-6 sample (the code after the speed-up)
+def test_distinct_best_of_no_finite_merit_is_an_empty_index():
+    from seatvib.fit import _distinct_best
+
+    out = _distinct_best(np.array([np.inf, np.nan, np.inf]), 2)
+    assert out.size == 0 and out.dtype.kind == "i"
+    assert np.arange(3)[out].size == 0   # usable as an index
+
+
+def test_check_physical_damping_exactly_at_the_limit_is_ok(paper_model):
+    """A mode whose damping ratio equals the limit bit for bit meets it; one ulp above the ratio, it does not."""
+    from seatvib.frf import modes
+
+    md = modes(paper_model, paper_model.defaults)
+    osc = md[md["kind"] == "oscillatory"]
+    zeta = float(osc["damping_ratio"].min())
+    base = {"max_static_deflection_m": None, "band_max_hz": 1e6, "min_damping_ratio_above_band": None}
+    for lim, ok in ((zeta, True), (np.nextafter(zeta, 1.0), False)):
+        pc = PhysicalConstraints.from_config({**base, "min_damping_ratio_in_band": lim}, 60.98)
+        chk = check_physical(paper_model, paper_model.defaults, pc)
+        row = chk[chk["value"] == zeta]
+        assert len(row) >= 1 and bool(row["ok"].all()) is ok
+
+
+def test_bounds_log_scale_false_is_read(paper_model):
+    b = Bounds.from_config(paper_model, {**BOUNDS_CFG, "log_scale": False})
+    assert not b.log.any()
+    assert Bounds.from_config(paper_model, BOUNDS_CFG).log.any()
+
+
+def test_ga_settings_polish_false_is_read():
+    from seatvib.fit import GASettings
+
+    base = {"pop_size": 8, "n_gen": 2, "seed": 1}
+    assert GASettings.from_config({**base, "polish": False}).polish is False
+    assert GASettings.from_config(base).polish is True
+
+
+def test_mass_fraction_range_starting_at_zero_is_refused():
+    with pytest.raises(ValueError, match=r"mass_fraction_ranges\.m1: expected \[lo, hi\] with 0 < lo"):
+        PhysicalConstraints.from_config({"mass_fraction_ranges": {"m1": {"range": [0.0, 0.5]}}}, 60.98)
+
+
+def test_terms_refuses_a_jacobian_of_the_wrong_shape(paper_model, boileau):
+    from seatvib.fit import _Residuals
+
+    pm = ParamMap(paper_model, Bounds.from_config(paper_model, BOUNDS_CFG), 60.98)
+    th, Jt = pm(pm.random(np.random.default_rng(1), 3))
+    with pytest.raises(ValueError, match=r"^Jt: expected the Jacobian of ParamMap\.of_s$"):
+        _Residuals(paper_model, boileau, "abs").terms(th, Jt[:, :, :-1], method="kernel")
+
+
+def test_auto_is_the_compiled_path_bit_for_bit(paper_model, boileau):
+    """With numba installed, method 'auto' of the merit terms and of the constraints is the compiled path itself
+    (not the numpy path, which agrees only to rounding)."""
+    from seatvib.fit import _Residuals
+
+    pm = ParamMap(paper_model, Bounds.from_config(paper_model, BOUNDS_CFG), 60.98)
+    th, Jt = pm(pm.random(np.random.default_rng(3), 12))
+    res = _Residuals(paper_model, boileau, "abs")
+    a, k, n = (res.terms(th, Jt, method=m) for m in ("auto", "kernel", "numpy"))
+    for i in k:
+        assert all(np.array_equal(x, y) for x, y in zip(a[i][:3], k[i][:3]))
+    assert not all(np.array_equal(x, y) for i in k for x, y in zip(n[i][:3], k[i][:3]))
+    pc = PhysicalConstraints.from_config({"max_static_deflection_m": 0.05}, 60.98)
+    va, vk, vn = (pc.violations(paper_model, th, jac=True, method=m) for m in ("auto", "kernel", "numpy"))
+    assert np.array_equal(va[0], vk[0]) and np.array_equal(va[1], vk[1])
+    assert not (np.array_equal(vn[0], vk[0]) and np.array_equal(vn[1], vk[1]))
