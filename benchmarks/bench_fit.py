@@ -130,8 +130,8 @@ def main():
     # 3. the physical fit (the default refit, config fit.physical) and the ensemble around it
     pc = PhysicalConstraints.from_config(cfg["physical"], total)
     fit_converged(model, data, bounds, total, tiny_cs, pc)
-    cs_ph = tiny_cs if args.smoke else cs
-    t_ph = measure(lambda: fit_converged(model, data, bounds, total, cs_ph, pc), runs=args.runs, warmup=0)
+    t_ph = measure(lambda: fit_converged(model, data, bounds, total, tiny_cs if args.smoke else cs, pc),
+                   runs=args.runs, warmup=0)
     phys = t_ph.result
     t_en = measure(lambda: ensemble(model, data, bounds, total, phys.theta, es, pc), runs=args.runs, warmup=0)
     en = t_en.result

@@ -806,7 +806,7 @@ class PhysicalConstraints:
         theta = np.atleast_2d(theta)
         S, P = theta.shape
         cs, js = [], []
-        kern = _kernel() if jac and method in ("auto", "kernel") else None
+        kern = _kernel_for(method) if jac else None
         if self.max_static_deflection_m is not None and kern is not None:
             D, _ = model.incidence()
             c = np.empty((S, model.n_links))
@@ -952,6 +952,11 @@ def _kernel():
     except ImportError:  # pragma: no cover - numba is a dependency; kept for a bare install
         return None
     return _fit_kernel
+
+
+def _kernel_for(method: str):
+    """The compiled kernel for ``method`` 'auto' or 'kernel' (None without numba), None for 'numpy'."""
+    return _kernel() if method in ("auto", "kernel") else None
 
 
 class _Residuals:
@@ -1123,7 +1128,7 @@ class _Merit:
             c, dc = self.constraints.violations(self.pmap.model, theta, jac=True, margin=self.constraints.margin,
                                                 method=self.method)
             w = self.constraints.penalty_weight
-            kern = _kernel() if self.method in ("auto", "kernel") else None
+            kern = _kernel_for(self.method)
             if kern is not None:
                 n, L = self.pmap.model.n_dof, self.pmap.model.n_links
                 idx = np.arange(2 * L)
@@ -1134,18 +1139,10 @@ class _Merit:
                 return f, g, H
             act = c > 0
             rho = w * np.where(act, c, 0.0)
+            drho = w * np.where(act[..., None], dc, 0.0) @ Jt   # (S, Q, U)
             f = f + np.sum(rho**2, axis=1)
-            n_act = int(act.sum(axis=1).max(initial=0))
-            if n_act:   # the active residuals only (a few of Q per body), moved to the front
-                q = np.argsort(~act, axis=1, kind="stable")[:, :n_act]                # (S, n_act)
-                r_a = np.take_along_axis(rho, q, axis=1)                             # 0 where inactive
-                d_a = w * np.take_along_axis(dc, q[..., None], axis=1)               # (S, n_act, P)
-                d_a = np.where(np.take_along_axis(act, q, axis=1)[..., None], d_a, 0.0)
-                # einsum sums in order, so the zero padding (n_act depends on the batch) adds
-                # exact zeros: each row as alone (matmul's blocking could change the rounding)
-                d_a = np.einsum("sqp,spu->squ", d_a, Jt)                              # (S, n_act, U)
-                g = g + 2 * np.einsum("sq,squ->su", r_a, d_a)
-                H = H + 2 * np.einsum("squ,sqv->suv", d_a, d_a)
+            g = g + 2 * np.einsum("squ,sq->su", drho, rho)
+            H = H + 2 * np.einsum("squ,sqv->suv", drho, drho)
         return f, g, H
 
 
