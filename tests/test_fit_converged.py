@@ -58,6 +58,49 @@ def test_merit_gradient_matches_finite_differences(kind, paper_model, boileau, p
     np.testing.assert_allclose(g, fd, rtol=1e-4, atol=1e-6 * np.abs(g).max())
 
 
+def test_local_model_residuals_are_the_penalty_and_their_derivatives(paper_model, boileau, pmap):
+    """The constrained LM's local model: f is the penalised merit of __call__, the penalty is
+    sum max(0, r)^2 of the residuals r, and R is dr/du (central differences)."""
+    pc = PhysicalConstraints(max_static_deflection_m=0.01, min_damping_ratio_above_band=0.3, min_damping_ratio_in_band=0.3)
+    res = _Residuals(paper_model, boileau, "abs")
+    mer = _Merit(pmap, res, "J2", constraints=pc)
+    u = pmap.random(np.random.default_rng(8), 6)
+    f, g, H, r, R = mer.local_model(u)
+    np.testing.assert_allclose(f, mer(u)[0], rtol=1e-12)
+    f0 = _Merit(pmap, res, "J2")(u)[0]
+    np.testing.assert_allclose(f - f0, np.sum(np.maximum(r, 0.0) ** 2, axis=1), rtol=1e-9, atol=1e-12)
+    assert np.any(r > 0) and np.any((r < 0) & (np.abs(R).max(axis=2) > 0))   # active and inactive, with slopes
+    h = 1e-6
+    for k in range(pmap.U):
+        up, um = u.copy(), u.copy()
+        up[:, k] += h
+        um[:, k] -= h
+        fd = (mer.local_model(up)[3] - mer.local_model(um)[3]) / (2 * h)
+        np.testing.assert_allclose(R[:, :, k], fd, rtol=1e-4, atol=1e-6 * np.abs(R).max())
+
+
+def test_constrained_lm_beats_the_plain_hinge_model(paper_model, boileau):
+    """Under the physical rules the piecewise step (hinges linearised, active or not) converges
+    where the plain Gauss-Newton model of the active hinges crawls: from the same 40 random
+    starts and 150 iterations, more starts converge and the median merit is lower."""
+    pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
+    bounds = pc.apply_to_bounds(paper_model, Bounds.from_config(paper_model, PAPER_BOUNDS))
+    pm = ParamMap(paper_model, bounds, 60.98)
+    mer = _Merit(pm, _Residuals(paper_model, boileau, "abs"), "J2", constraints=pc)
+
+    class Plain:   # the same merit, without the split local model
+        constraints = None
+
+        def __call__(self, u):
+            return mer(u)
+
+    u0 = pm.random(np.random.default_rng(5), 40)
+    split = lm_batched(mer, u0, max_iter=150)
+    plain = lm_batched(Plain(), u0, max_iter=150)
+    assert split.converged.mean() >= plain.converged.mean() + 0.1
+    assert np.median(split.merit) < np.median(plain.merit) - 0.2
+
+
 def test_lm_recovers_a_body_from_its_own_responses(paper_model):
     """Data made by the published body: from near it, LM must drive J3 to round-off (it can fail)."""
     from seatvib.frf import body_frf

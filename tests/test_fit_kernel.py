@@ -74,9 +74,10 @@ def test_static_kernel_equals_numpy_violations(paper_model, population):
 
 
 @pytest.mark.parametrize("kind", ["J2", "eq15", "loglik"])
-def test_penalty_kernel_equals_numpy_merit(paper_model, boileau, kind):
-    """The whole merit under the physical rules (value, gradient, GN Hessian): compiled against numpy,
-    on starts where many penalties are active."""
+def test_constrained_merit_kernel_equals_numpy(paper_model, boileau, kind):
+    """The whole merit under the physical rules (value, gradient, GN Hessian), and the pieces of
+    the constrained LM's local model: compiled against numpy, on starts where many penalties are
+    active."""
     from seatvib.fit import PhysicalConstraints, _Merit
 
     pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
@@ -88,6 +89,47 @@ def test_penalty_kernel_equals_numpy_merit(paper_model, boileau, kind):
     ref = _Merit(pm, _Residuals(paper_model, boileau, scale), kind, constraints=pc, method="numpy", **kw)(u)
     th, _ = pm(u)
     assert np.mean(np.any(pc.violations(paper_model, th) > 0, axis=1)) > 0.5
-    for a, b in zip(ref, got):
+    got_lm = _Merit(pm, _Residuals(paper_model, boileau, scale), kind, constraints=pc, method="kernel", **kw).local_model(u)
+    ref_lm = _Merit(pm, _Residuals(paper_model, boileau, scale), kind, constraints=pc, method="numpy", **kw).local_model(u)
+    for a, b in zip(ref + ref_lm, got + got_lm):
         sc = np.max(np.abs(a), axis=tuple(range(1, a.ndim)), keepdims=True) if a.ndim > 1 else np.abs(a)
         assert np.all(np.abs(a - b) <= 1e-9 * sc), np.max(np.abs(a - b) / sc)
+
+
+def _piecewise_problems(S=60, U=7, Q=5, seed=3):
+    rng = np.random.default_rng(seed)
+    B = rng.normal(size=(S, U, U))
+    A = B @ B.transpose(0, 2, 1) + 0.1 * np.eye(U)
+    g = rng.normal(size=(S, U))
+    r = rng.normal(0.0, 1.0, size=(S, Q))
+    R = rng.normal(0.0, 1.5, size=(S, Q, U))
+    return A, g, r, R
+
+
+def test_lm_steps_kernel_equals_numpy_and_minimises_the_piecewise_model():
+    """The constrained LM step (compiled and numpy) is the minimiser of the convex piecewise
+    quadratic g du + du A du / 2 + sum max(0, r + R du)^2: the same step from both paths, its
+    gradient zero, and no better point found by a general minimiser."""
+    from scipy.optimize import minimize
+
+    from seatvib.fit import _lm_steps
+
+    A, g, r, R = _piecewise_problems()
+    got = _lm_steps(A, g, A, r, R, method="kernel")
+    ref = _lm_steps(A, g, A, r, R, method="numpy")
+    np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12)
+
+    def model(x, s):
+        return g[s] @ x + 0.5 * x @ A[s] @ x + np.sum(np.maximum(r[s] + R[s] @ x, 0.0) ** 2)
+
+    def grad(x, s):
+        return g[s] + A[s] @ x + 2 * R[s].T @ np.maximum(r[s] + R[s] @ x, 0.0)
+
+    n_changed = 0
+    for s in range(len(g)):
+        assert np.max(np.abs(grad(got[s], s))) < 1e-8 * (1 + np.max(np.abs(g[s])))
+        best = minimize(model, np.zeros(g.shape[1]), args=(s,), jac=grad, method="BFGS", options={"gtol": 1e-12})
+        assert model(got[s], s) <= best.fun + 1e-9 * (1 + abs(best.fun))
+        plain = np.linalg.solve(A[s], -g[s])
+        n_changed += not np.allclose(plain, got[s])
+    assert n_changed > len(g) // 2     # the hinges matter in most of these problems

@@ -165,35 +165,79 @@ def data_terms(theta, Jm, dkc, w, y, use, log_scale, q_out, ia, ib, seat_link,
 
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
-def penalty_terms(c, dc, Jm, dkc, wgt, f, g, H):  # pragma: no cover - compiled
-    """Add the squared-hinge penalty of the physical constraints in the search coordinates s.
+def lm_steps(A, g, r, R, n_sets, step):  # pragma: no cover - compiled
+    """Constrained LM steps, one row at a time: minimise g du + du^T A du / 2 plus the
+    linearised hinges sum_q max(0, r_q + R_q du)^2 by semi-smooth Newton on the active set.
 
-    c (S, Q) normalised constraint values, dc (S, Q, P) dc/dtheta, Jm and dkc the sparse
-    dtheta/ds as in :func:`data_terms`, wgt the penalty weight w. For every active residual
-    rho = w c (c > 0) adds rho^2 to f (S,), 2 rho drho/ds to g (S, U) and the Gauss-Newton
-    2 drho/ds drho/ds^T to H (S, U, U), in place; inactive ones add nothing. The same as the
-    einsum path of ``seatvib.fit._Merit`` (tested)."""
-    S, Q = c.shape
-    n = Jm.shape[1]
-    nm = n - 1
-    U = g.shape[1]
-    d = np.empty(U)
+    A (S, U, U) the damped Hessian model (positive definite), g (S, U), r (S, Q) the penalty
+    residuals, R (S, Q, U) their derivatives; at most ``n_sets`` active sets per row (start:
+    r > 0). Each system is solved by Cholesky. Writes ``step`` (S, U); returns a flag per row,
+    False where a system was not positive definite (the caller solves those rows otherwise).
+    The same as the numpy path of ``seatvib.fit._lm_steps`` (tested)."""
+    S, U = g.shape
+    Q = r.shape[1]
+    M = np.empty((U, U))
+    L = np.empty((U, U))
+    b = np.empty(U)
+    y = np.empty(U)
+    x = np.empty(U)
+    act = np.empty(Q, dtype=np.bool_)
+    ok = np.ones(S, dtype=np.bool_)
     for s in range(S):
         for q in range(Q):
-            if c[s, q] > 0:
-                r = wgt * c[s, q]
-                f[s] += r * r
-                for j in range(nm):
-                    acc = 0.0
-                    for i in range(n):
-                        acc += dc[s, q, i] * Jm[s, i, j]
-                    d[j] = wgt * acc
-                for j in range(U - nm):
-                    d[nm + j] = wgt * (dc[s, q, n + j] * dkc[s, j])
-                for a in range(U):
-                    g[s, a] += 2 * r * d[a]
-                    for b in range(U):
-                        H[s, a, b] += 2 * d[a] * d[b]
+            act[q] = r[s, q] > 0
+        for _ in range(n_sets):
+            for i in range(U):
+                b[i] = g[s, i]
+                for j in range(i + 1):
+                    M[i, j] = A[s, i, j]
+            for q in range(Q):
+                if act[q]:
+                    for i in range(U):
+                        Ri = 2 * R[s, q, i]
+                        b[i] += Ri * r[s, q]
+                        for j in range(i + 1):
+                            M[i, j] += Ri * R[s, q, j]
+            # Cholesky M = L L^T (lower triangle of M used)
+            for j in range(U):
+                acc = M[j, j]
+                for k in range(j):
+                    acc -= L[j, k] * L[j, k]
+                if not acc > 0:
+                    ok[s] = False
+                    break
+                L[j, j] = np.sqrt(acc)
+                for i in range(j + 1, U):
+                    acc = M[i, j]
+                    for k in range(j):
+                        acc -= L[i, k] * L[j, k]
+                    L[i, j] = acc / L[j, j]
+            if not ok[s]:
+                break
+            for i in range(U):
+                acc = -b[i]
+                for k in range(i):
+                    acc -= L[i, k] * y[k]
+                y[i] = acc / L[i, i]
+            for i in range(U - 1, -1, -1):
+                acc = y[i]
+                for k in range(i + 1, U):
+                    acc -= L[k, i] * x[k]
+                x[i] = acc / L[i, i]
+            for i in range(U):
+                step[s, i] = x[i]
+            same = True
+            for q in range(Q):
+                acc = r[s, q]
+                for i in range(U):
+                    acc += R[s, q, i] * x[i]
+                new = acc > 0
+                if new != act[q]:
+                    same = False
+                act[q] = new
+            if same:
+                break
+    return ok
 
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")

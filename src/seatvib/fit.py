@@ -1074,7 +1074,8 @@ class _Merit:
         return out
 
     def __call__(self, u: np.ndarray, with_derivatives: bool = True):
-        """Merit, gradient and Hessian model in u.
+        """Merit, gradient and Hessian model in u (the penalty as squared hinges of its active
+        residuals: the local model a plain Gauss-Newton method would use).
 
         Everything is first formed in s (s = (1 + sin u)/2 in [0, 1]) and then mapped to u with
         the chain rule *including* the curvature of s(u): H_u = s' H_s s' + diag(g_s s''), the
@@ -1082,15 +1083,55 @@ class _Merit:
         the curvature term is what makes the merit locally quadratic there and lets LM
         converge to optima on bounds at its usual rate rather than crawl.
         """
+        if self.constraints is None:
+            theta, Jt, ds, d2s = self.pmap.full(u)
+            f, g, H = self._data_in_s(theta, Jt, u.shape)
+            return (f,) + self._to_u(g, H, g, ds, d2s)
+        f, g, H, r, R = self.local_model(u)
+        act = r > 0
+        Ra = np.where(act[..., None], R, 0.0)
+        g = g + 2 * np.einsum("squ,sq->su", Ra, np.where(act, r, 0.0))
+        H = H + 2 * np.matmul(Ra.transpose(0, 2, 1), Ra)
+        return f, g, H
+
+    def local_model(self, u: np.ndarray):
+        """The merit with its penalty split off, for the constrained LM step of :func:`lm_batched`.
+
+        Returns f (S,) the penalised merit; g (S, U) and H (S, U, U) the gradient and Hessian
+        model of the data part alone (in u, as in :meth:`__call__`; the curvature of s(u) is
+        taken with the whole gradient); r (S, Q) the penalty residuals w c of every constraint,
+        active (c > 0) or not, and R (S, Q, U) their derivatives in u. The penalty is
+        sum_q max(0, r_q)^2, so the LM step can model it piecewise (each hinge linearised).
+        """
         theta, Jt, ds, d2s = self.pmap.full(u)
-        f, g, H = self._in_s(theta, Jt, u.shape)
+        f, g, H = self._data_in_s(theta, Jt, u.shape)
+        cons = self.constraints
+        model = self.pmap.model
+        c, dc = cons.violations(model, theta, jac=True, margin=cons.margin, all_jac=True, method=self.method)
+        w = cons.penalty_weight
+        n = model.n_dof
+        # dtheta/ds is sparse: the masses depend on the first n - 1 coordinates, each link
+        # parameter on its own one
+        idx = np.arange(Jt.shape[2] - (n - 1))
+        R = np.concatenate([dc[:, :, :n] @ Jt[:, :n, :n - 1],
+                            dc[:, :, n + idx] * Jt[:, n + idx, n - 1 + idx][:, None, :]], axis=2)
+        R *= w
+        r = w * c
+        rp = np.maximum(r, 0.0)
+        f = f + np.sum(rp**2, axis=1)
+        gu, Hu = self._to_u(g, H, g + 2 * np.einsum("squ,sq->su", R, rp), ds, d2s)
+        return f, gu, Hu, r, R * ds[:, None, :]
+
+    @staticmethod
+    def _to_u(g, H, g_curv, ds, d2s):
         gu = g * ds
         Hu = H * ds[:, :, None] * ds[:, None, :]
-        idx = np.arange(u.shape[1])
-        Hu[:, idx, idx] += np.maximum(g * d2s, 0.0)
-        return f, gu, Hu
+        idx = np.arange(g.shape[1])
+        Hu[:, idx, idx] += np.maximum(g_curv * d2s, 0.0)
+        return gu, Hu
 
-    def _in_s(self, theta, Jt, shape):
+    def _data_in_s(self, theta, Jt, shape):
+        """Merit, gradient and Gauss-Newton Hessian in s of the data part (no penalty)."""
         S, U = shape
         parts = self.res.terms(theta, Jt, keys=[RESPONSES[int(self.kind[1]) - 1]]
                                if self.kind in ("J1", "J2", "J3") else None, method=self.method)
@@ -1124,25 +1165,6 @@ class _Merit:
                 H += (0.5 * nf / Ji)[:, None, None] * Hi
         else:
             raise ValueError(f"unknown merit kind {self.kind!r}")
-        if self.constraints is not None:
-            c, dc = self.constraints.violations(self.pmap.model, theta, jac=True, margin=self.constraints.margin,
-                                                method=self.method)
-            w = self.constraints.penalty_weight
-            kern = _kernel_for(self.method)
-            if kern is not None:
-                n, L = self.pmap.model.n_dof, self.pmap.model.n_links
-                idx = np.arange(2 * L)
-                f, g, H = (np.array(x, dtype=float, order="C") for x in (f, g, H))
-                kern.penalty_terms(np.ascontiguousarray(c), np.ascontiguousarray(dc),
-                                   np.ascontiguousarray(Jt[:, :n, :n - 1]),
-                                   np.ascontiguousarray(Jt[:, n + idx, n - 1 + idx]), float(w), f, g, H)
-                return f, g, H
-            act = c > 0
-            rho = w * np.where(act, c, 0.0)
-            drho = w * np.where(act[..., None], dc, 0.0) @ Jt   # (S, Q, U)
-            f = f + np.sum(rho**2, axis=1)
-            g = g + 2 * np.einsum("squ,sq->su", drho, rho)
-            H = H + 2 * np.einsum("squ,sqv->suv", drho, drho)
         return f, g, H
 
 
@@ -1157,6 +1179,59 @@ class LMTrace:
 
 
 LM_DAMPING = {"floor": 1e-2}
+# semi-smooth Newton iterations of the constrained LM step (the active set of the linearised
+# hinges; a convex piecewise quadratic, it settles in two or three)
+LM_ACTIVE_SET_ITER = 8
+
+
+def _solve_steps(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """-A^-1 b for every row (least squares for a singular A)."""
+    try:
+        return -np.linalg.solve(A, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return np.stack([-np.linalg.lstsq(a, v, rcond=None)[0] for a, v in zip(A, b)])
+
+
+def _lm_steps(H, g, A, r=None, R=None, method: str = "auto"):
+    """LM steps for rows of the damped model: minimise g du + du^T H du / 2 (A = H + damping)
+    plus, with penalty residuals r (S, Q) and their derivatives R (S, Q, U), the hinges
+    sum_q max(0, r_q + R_q du)^2, each linearised (not only those active at du = 0).
+
+    The penalised model is a convex piecewise quadratic; its minimiser is found by semi-smooth
+    Newton on the active set (start: r > 0; solve with the active hinges as squares; recompute
+    which are active at the step; repeat until it settles, at most ``LM_ACTIVE_SET_ITER``
+    times). A step from inside a limit thus stops where the hinge it crosses balances the data
+    part, instead of running past the limit and being rejected (which made LM crawl along an
+    active constraint). ``method``: the compiled kernel (``_fit_kernel.lm_steps``, Cholesky;
+    'auto' or 'kernel') or numpy ('numpy').
+    """
+    if r is None or r.shape[1] == 0:
+        return _solve_steps(A, g)
+    kern = _kernel_for(method)
+    if kern is not None:
+        step = np.empty_like(g)
+        ok = kern.lm_steps(np.ascontiguousarray(A), np.ascontiguousarray(g), np.ascontiguousarray(r),
+                           np.ascontiguousarray(R), LM_ACTIVE_SET_ITER, step)
+        if ok.all():
+            return step
+        bad = np.flatnonzero(~ok)
+        step[bad] = _lm_steps(H[bad], g[bad], A[bad], r[bad], R[bad], method="numpy")
+        return step
+    act = r > 0
+    step = np.zeros_like(g)
+    todo = np.arange(len(g))
+    for _ in range(LM_ACTIVE_SET_ITER):
+        Ra = np.where(act[todo][..., None], R[todo], 0.0)
+        M = A[todo] + 2 * np.matmul(Ra.transpose(0, 2, 1), Ra)
+        b = g[todo] + 2 * np.einsum("squ,sq->su", Ra, np.where(act[todo], r[todo], 0.0))
+        step[todo] = _solve_steps(M, b)
+        new = (r[todo] + np.einsum("squ,su->sq", R[todo], step[todo])) > 0
+        changed = np.any(new != act[todo], axis=1)
+        act[todo] = new
+        todo = todo[changed]
+        if not todo.size:
+            break
+    return step
 
 
 def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float = 1e-10,
@@ -1167,10 +1242,21 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
     call and evaluates all trial points with one merit call. A start stops when an accepted step
     improves its merit by less than ``ftol`` (the merits are logarithms: a relative change) or
     moves u by less than ``xtol``; or when lambda exceeds 1e16.
+
+    A merit with physical constraints gives its penalty residuals apart
+    (:meth:`_Merit.local_model`); the step then minimises the data model plus the piecewise
+    linearised hinges (:func:`_lm_steps`), and the predicted reduction is that of the same
+    piecewise model. Other merits (no constraints, or any callable returning f, g, H) take the
+    plain step.
     """
     u = np.array(u0, dtype=float)
     S, U = u.shape
-    f, g, H = merit(u)
+    split = getattr(merit, "constraints", None) is not None and hasattr(merit, "local_model")
+
+    def evaluate(x):
+        return merit.local_model(x) if split else (*merit(x), None, None)
+
+    f, g, H, r, R = evaluate(u)
     lam = np.full(S, 1e-3)
     nu = np.full(S, 2.0)
     live = np.isfinite(f)
@@ -1183,6 +1269,7 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
         if idx.size == 0:
             break
         Hl, gl = H[idx], g[idx]
+        rl, Rl = (r[idx], R[idx]) if split else (None, None)
         d = np.einsum("sii->si", Hl)
         # Marquardt damping (the diagonal, floored at a fraction of its mean so that directions
         # without curvature are damped too); the step is kept within a trust radius in u by
@@ -1194,10 +1281,8 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
         todo = np.arange(idx.size)
         for _ in range(40):
             A = Hl[todo] + (lam_i[todo, None] * dd[todo])[:, :, None] * eye
-            try:
-                st_ = -np.linalg.solve(A, gl[todo][..., None])[..., 0]
-            except np.linalg.LinAlgError:
-                st_ = np.stack([-np.linalg.lstsq(a, b, rcond=None)[0] for a, b in zip(A, gl[todo])])
+            st_ = _lm_steps(Hl[todo], gl[todo], A, *((rl[todo], Rl[todo]) if split else ()),
+                            method=getattr(merit, "method", "auto"))
             step[todo] = st_
             too_big = np.max(np.abs(st_), axis=1) > max_step
             if not too_big.any():
@@ -1206,9 +1291,12 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
             lam_i[todo] = np.maximum(lam_i[todo] * 4.0, 1e-8)
         lam[idx] = lam_i
         ut = u[idx] + step
-        ft, gt, Ht = merit(ut)
+        ft, gt, Ht, rt, Rt = evaluate(ut)
         ft = np.where(np.isfinite(ft), ft, np.inf)
         pred = -(np.einsum("si,si->s", gl, step) + 0.5 * np.einsum("si,sij,sj->s", step, Hl, step))
+        if split:
+            lin = rl + np.einsum("squ,su->sq", Rl, step)
+            pred -= np.sum(np.maximum(lin, 0.0) ** 2 - np.maximum(rl, 0.0) ** 2, axis=1)
         actual = f[idx] - ft
         rho = actual / np.where(pred > 0, pred, 1e-300)
         ok = (actual > 0) & np.isfinite(ft)
@@ -1217,16 +1305,20 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
         a = idx[ok]
         small = (actual[ok] < ftol) | (np.max(np.abs(step[ok]), axis=1) < xtol)
         u[a], f[a], g[a], H[a] = ut[ok], ft[ok], gt[ok], Ht[ok]
-        lam[a] *= np.maximum(1 / 3, 1 - (2 * rho[ok] - 1) ** 3)
+        if split:
+            r[a], R[a] = rt[ok], Rt[ok]
+        # (rho clipped at 2: the factor is 1/3 for every rho >= 1; a tiny predicted reduction
+        # would overflow the cube)
+        lam[a] *= np.maximum(1 / 3, 1 - (2 * np.minimum(rho[ok], 2.0) - 1) ** 3)
         nu[a] = 2.0
         done = a[small]
         conv[done] = True
         live[done] = False
         # rejected
-        r = idx[~ok]
-        lam[r] *= nu[r]
-        nu[r] *= 2.0
-        stuck = r[lam[r] > 1e16]
+        r_ = idx[~ok]
+        lam[r_] *= nu[r_]
+        nu[r_] *= 2.0
+        stuck = r_[lam[r_] > 1e16]
         conv[stuck] = True
         live[stuck] = False
     return LMTrace(u, f, n_iter, conv)
@@ -1479,18 +1571,15 @@ def _slsqp_polish(merit: _Merit, u: np.ndarray, maxiter: int = 200) -> tuple[np.
     bounds and every physical constraint as an exact inequality (aimed a hair inside:
     c <= -1e-6). Returns (u, merit without penalties), or (u, inf) if the result breaks a
     constraint; the caller keeps it only if it improved."""
-    from dataclasses import replace
-
     from scipy.optimize import minimize
 
     pm = merit.pmap
-    base = replace(merit, constraints=None)
     cons_obj = merit.constraints
     s0 = np.clip(_s_of_u(u[None])[0][0], 0.0, 1.0)
 
     def f_and_g(s):
         th, Js = pm.of_s(s[None])
-        f, g, _ = base._in_s(th, Js, (1, pm.U))
+        f, g, _ = merit._data_in_s(th, Js, (1, pm.U))
         return float(f[0]), g[0]
 
     cache = {}
