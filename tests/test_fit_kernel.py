@@ -55,18 +55,21 @@ PHYSICAL = {"max_static_deflection_m": 0.05, "band_max_hz": 20.0, "min_damping_r
             "min_damping_ratio_in_band": 0.2}
 
 
-def test_static_kernel_equals_numpy_violations(paper_model, population):
-    """The compiled static deflections and their derivatives against the numpy path, on a population
+@pytest.mark.parametrize("all_jac", [False, True])
+def test_violation_kernels_equal_numpy_violations(paper_model, population, all_jac):
+    """The compiled static deflections with their derivatives, and the compiled derivatives of the
+    damping rules (active roots, or every ruled root), against the numpy path, on a population
     with links far past and well inside the limit (both signs of the extension)."""
     from seatvib.fit import PhysicalConstraints
 
     theta, _ = population
     pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
     for margin in (0.0, 1e-3):
-        c_n, d_n = pc.violations(paper_model, theta, jac=True, margin=margin, method="numpy")
-        c_k, d_k = pc.violations(paper_model, theta, jac=True, margin=margin, method="kernel")
+        c_n, d_n = pc.violations(paper_model, theta, jac=True, margin=margin, method="numpy", all_jac=all_jac)
+        c_k, d_k = pc.violations(paper_model, theta, jac=True, margin=margin, method="kernel", all_jac=all_jac)
         L = paper_model.n_links
         assert np.any(c_n[:, :L] > 0) and np.any(c_n[:, :L] < -0.5)
+        assert np.sum(np.abs(d_n[:, L:]).max(axis=2) > 0) > 20      # many roots with derivatives
         np.testing.assert_allclose(c_k, c_n, rtol=1e-10, atol=1e-12)
         sc = np.max(np.abs(d_n), axis=(1, 2), keepdims=True)
         assert np.all(np.abs(d_k - d_n) <= 1e-9 * sc)

@@ -241,6 +241,80 @@ def lm_steps(A, g, r, R, n_sets, step):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def damping_terms(lam, M, C, K, D, dzeta):  # pragma: no cover - compiled
+    """d zeta / d theta of given simple roots (zeta = -Re lambda / |lambda|).
+
+    lam (k,) complex roots of det(lambda^2 M + lambda C + K) = 0 with their matrices M, C, K
+    (k, n, n); D (L, n) link incidence. The displacement eigenvector x by one step of inverse
+    iteration, (lambda^2 M + lambda C + K) x = b (Gaussian elimination with partial pivoting),
+    then d lambda = -x^T (lambda^2 dM + lambda dC + dK) x / x^T (2 lambda M + C) x (invariant to
+    the scale of x). Writes dzeta (k, P), P = n masses + L stiffnesses + L dampings. The same as
+    ``seatvib.frf.root_vectors`` with ``Eigen.d_lambda`` (tested)."""
+    k = lam.shape[0]
+    n = M.shape[1]
+    L = D.shape[0]
+    Q = np.empty((n, n), dtype=np.complex128)
+    x = np.empty(n, dtype=np.complex128)
+    Dx = np.empty(L, dtype=np.complex128)
+    for r in range(k):
+        lm = lam[r]
+        l2 = lm * lm
+        big = 0.0
+        for i in range(n):
+            x[i] = 1.0 + 0.1 * i
+            for j in range(n):
+                Q[i, j] = l2 * M[r, i, j] + lm * C[r, i, j] + K[r, i, j]
+                big = max(big, abs(Q[i, j]))
+        for col in range(n):
+            piv = col
+            for i in range(col + 1, n):
+                if abs(Q[i, col]) > abs(Q[piv, col]):
+                    piv = i
+            if piv != col:
+                for j in range(n):
+                    t = Q[col, j]
+                    Q[col, j] = Q[piv, j]
+                    Q[piv, j] = t
+                t = x[col]
+                x[col] = x[piv]
+                x[piv] = t
+            if Q[col, col] == 0:    # lambda exact to the last bit: shift by an ulp-sized step
+                Q[col, col] = 1e-14 * big
+            for i in range(col + 1, n):
+                f = Q[i, col] / Q[col, col]
+                for j in range(col + 1, n):
+                    Q[i, j] -= f * Q[col, j]
+                x[i] -= f * x[col]
+        for i in range(n - 1, -1, -1):
+            acc = x[i]
+            for j in range(i + 1, n):
+                acc -= Q[i, j] * x[j]
+            x[i] = acc / Q[i, i]
+        den = 0.0 + 0.0j
+        for i in range(n):
+            acc = 0.0 + 0.0j
+            for j in range(n):
+                acc += (2 * lm * M[r, i, j] + C[r, i, j]) * x[j]
+            den += x[i] * acc
+        for l in range(L):
+            acc = 0.0 + 0.0j
+            for i in range(n):
+                acc += D[l, i] * x[i]
+            Dx[l] = acc * acc
+        a = abs(lm)
+        for p in range(n + 2 * L):
+            if p < n:
+                num = l2 * x[p] * x[p]
+            elif p < n + L:
+                num = Dx[p - n]
+            else:
+                num = lm * Dx[p - n - L]
+            dl = -num / den
+            da = (lm.real * dl.real + lm.imag * dl.imag) / a
+            dzeta[r, p] = -(dl.real * a - lm.real * da) / (a * a)
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
 def static_terms(theta, D, g, limit, margin, c, dc):  # pragma: no cover - compiled
     """Static-deflection constraints and their derivatives, the body on a rigid seat under g.
 

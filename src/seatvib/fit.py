@@ -800,8 +800,9 @@ class PhysicalConstraints:
 
         Static deflection: |ext_l| / limit - 1 per link. Modes: (zeta_min - zeta) / zeta_min per
         root above the band (-1 for roots at or below it). Mass ranges are bounds, not listed.
-        ``method``: with ``jac``, the static deflections and their derivatives by the compiled
-        kernel (``'kernel'``; ``'auto'``: when numba is installed) or by numpy (``'numpy'``).
+        ``method``: with ``jac``, the static deflections with their derivatives and the
+        derivatives of the damping ratios by the compiled kernel (``'kernel'``; ``'auto'``: when
+        numba is installed) or by numpy (``'numpy'``).
         """
         theta = np.atleast_2d(theta)
         S, P = theta.shape
@@ -849,7 +850,13 @@ class PhysicalConstraints:
             if jac:
                 dc = np.zeros(c.shape + (P,))
                 sa, ra = np.nonzero(ruled if all_jac else c > 0)
-                if sa.size:
+                if sa.size and kern is not None:
+                    lam = e.lam[sa, ra]
+                    dzeta = np.empty((lam.size, P))
+                    kern.damping_terms(np.ascontiguousarray(lam), np.ascontiguousarray(e.M[sa]),
+                                       np.ascontiguousarray(e.C[sa]), np.ascontiguousarray(e.K[sa]),
+                                       np.ascontiguousarray(model.incidence()[0], dtype=float), dzeta)
+                elif sa.size:
                     from .frf import root_vectors
 
                     lam = e.lam[sa, ra]
@@ -860,6 +867,7 @@ class PhysicalConstraints:
                     a = np.abs(lam)
                     da = (np.conj(lam) * dl).real / a
                     dzeta = -(dl.real * a - lam.real * da) / a**2
+                if sa.size:
                     # a root without a rule has c = -1 and no derivative; a ruled root damped
                     # more than twice its limit also has c <= -1, and keeps its derivative
                     dc[sa, ra] = -dzeta / zmin[sa, ra][:, None]
@@ -1359,6 +1367,10 @@ class ConvergedSettings:
         constraint; SLSQP lands on it).
     n_eq15_seeds : best distinct end points of each single-objective search given to the Eq 15
         search as extra starts.
+    lm_chunks : every batch of local runs is split into this many fixed chunks of rows, each run
+        by its own :func:`lm_batched` call; the chunks are what parallel workers share out
+        (``fit_converged(workers=...)``). The result depends on the chunks, never on the number
+        of workers.
     """
 
     n_starts: int = 300
@@ -1379,6 +1391,8 @@ class ConvergedSettings:
     polish_iter: int = 1500
     slsqp_top: int = 5
     n_eq15_seeds: int = 10
+    lm_chunks: int = 2
+
     @classmethod
     def from_config(cls, cfg: dict | None, where: str = "fit.converged") -> "ConvergedSettings":
         cfg = dict(cfg or {})
@@ -1456,8 +1470,46 @@ def _deal_islands(merit: np.ndarray, origin: np.ndarray, n_islands: int, n_chain
     return el, islands
 
 
+def _lm_chunk(job):
+    merit, u, max_iter = job
+    return lm_batched(merit, u, max_iter=max_iter)
+
+
+@dataclass
+class _LocalRuns:
+    """Batches of local LM runs, split into ``chunks`` fixed chunks of rows (contiguous, in
+    order): chunk 0 in this process, the others on ``pool`` (a process pool) when given, else
+    here one after the other. Each row's run depends only on its chunk, so the result is the same
+    with or without the pool."""
+
+    chunks: int = 1
+    pool: object = None
+
+    def __call__(self, merit: _Merit, u: np.ndarray, max_iter: int) -> LMTrace:
+        parts = [p for p in np.array_split(np.arange(len(u)), max(1, self.chunks)) if p.size]
+        if len(parts) <= 1:
+            return lm_batched(merit, u, max_iter=max_iter)
+        if self.pool is None:
+            out = [lm_batched(merit, u[p], max_iter=max_iter) for p in parts]
+        else:
+            futures = [self.pool.submit(_lm_chunk, (merit, u[p], max_iter)) for p in parts[1:]]
+            out = [lm_batched(merit, u[parts[0]], max_iter=max_iter)] + [f.result() for f in futures]
+        return LMTrace(*(np.concatenate([getattr(t, k) for t in out]) for k in ("u", "merit", "n_iter", "converged")))
+
+
+def _worker_pool(workers: int):
+    """A process pool of ``workers - 1`` processes (the caller is the other worker), or None."""
+    if workers <= 1:
+        return None
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+    return ProcessPoolExecutor(max_workers=workers - 1, mp_context=ctx)
+
+
 def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
-            extra_u: np.ndarray | None = None) -> SearchResult:
+            extra_u: np.ndarray | None = None, runs: _LocalRuns | None = None) -> SearchResult:
     """Multistart LM, then parallel basin hopping (Metropolis chains over local minima) in islands.
 
     The distinct best end points of the random starts are dealt into ``st.hop_islands``
@@ -1468,7 +1520,9 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     above the best of all islands starts afresh from new random starts. The search stops when
     ``hop_confirm`` islands, searching independently, have each reached the best basin (their
     bests within 1 % of the overall best), or after ``hop_rounds`` rounds.
+    ``runs`` runs the local LM batches (default: ``st.lm_chunks`` chunks in this process).
     """
+    runs = runs or _LocalRuns(st.lm_chunks)
     pm = merit.pmap
     U = pm.U
     u0 = pm.random(rng, st.n_starts)
@@ -1476,7 +1530,7 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     if extra_u is not None and len(extra_u):
         u0 = np.vstack([u0, extra_u])
         origin = np.concatenate([origin, np.ones(len(extra_u), dtype=int)])
-    tr = lm_batched(merit, u0, max_iter=st.max_iter)
+    tr = runs(merit, u0, st.max_iter)
     U_all, F_all, O_all = [tr.u], [tr.merit], [origin]
     n_it = int(tr.n_iter.sum())
     el, islands = _deal_islands(tr.merit, origin, st.hop_islands, st.hop_chains)
@@ -1501,11 +1555,11 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
         # then within a factor e of their parent's merit (most children fall back into a
         # worse basin and are dropped early)
         short = max(1, st.max_iter // 4)
-        tr = lm_batched(merit, kids, max_iter=short)
+        tr = runs(merit, kids, short)
         n_it += int(tr.n_iter.sum())
         go = np.flatnonzero((tr.merit < np.repeat(cf, k) + 1.0) & ~tr.converged)
         if go.size:
-            tr2 = lm_batched(merit, tr.u[go], max_iter=st.max_iter - short)
+            tr2 = runs(merit, tr.u[go], st.max_iter - short)
             n_it += int(tr2.n_iter.sum())
             tr.u[go], tr.merit[go] = tr2.u, tr2.merit
         U_all.append(tr.u)
@@ -1534,7 +1588,7 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
         for i, g in enumerate(islands):
             if istall[i] >= st.stall_rounds and ibest[i] > best + log101:
                 # a stalled island away from the best basin: afresh, from new random starts
-                tr = lm_batched(merit, pm.random(rng, max(len(g), st.n_starts // n_isl)), max_iter=st.max_iter)
+                tr = runs(merit, pm.random(rng, max(len(g), st.n_starts // n_isl)), st.max_iter)
                 n_it += int(tr.n_iter.sum())
                 U_all.append(tr.u)
                 F_all.append(tr.merit)
@@ -1548,7 +1602,7 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     # then an SLSQP polish with the bounds and the physical constraints held exactly
     Uc, Fc = np.vstack(U_all), np.concatenate(F_all)
     top = _distinct_best(Fc, st.polish_top)
-    tr = lm_batched(merit, Uc[top], max_iter=st.polish_iter)
+    tr = runs(merit, Uc[top], st.polish_iter)
     n_it += int(tr.n_iter.sum())
     Uc[top], Fc[top] = tr.u, tr.merit
     top = _distinct_best(Fc, st.slsqp_top)
@@ -1686,7 +1740,7 @@ def _endpoints(merit: _Merit, res: SearchResult, constraints, bounds):
 
 def fit_converged(model: LumpedModel, data: MeasuredData, bounds: Bounds, total_mass: float,
                   settings: ConvergedSettings | None = None,
-                  constraints: PhysicalConstraints | None = None) -> ConvergedFit:
+                  constraints: PhysicalConstraints | None = None, workers: int = 1) -> ConvergedFit:
     """The paper's objectives (Eqs 12-16) minimised to convergence.
 
     1. For each J_i alone: a multistart of batched Levenberg-Marquardt runs on ln J_i (analytic
@@ -1700,8 +1754,20 @@ def fit_converged(model: LumpedModel, data: MeasuredData, bounds: Bounds, total_
     ``constraints`` (optional) holds every end point to :class:`PhysicalConstraints` (mass
     ranges as bounds, the others as exact-zero-when-feasible penalty residuals; only end points
     meeting every constraint exactly count). Reproducible for a given ``settings.seed``.
+
+    ``workers``: processes that share the chunks of every batch of local runs
+    (``settings.lm_chunks``); the result is the same for any number of workers.
     """
     st = settings or ConvergedSettings()
+    pool = _worker_pool(min(int(workers), st.lm_chunks))
+    try:
+        return _fit_converged(model, data, bounds, total_mass, st, constraints, _LocalRuns(st.lm_chunks, pool))
+    finally:
+        if pool is not None:
+            pool.shutdown()
+
+
+def _fit_converged(model, data, bounds, total_mass, st, constraints, runs):
     if constraints is not None:
         bounds = constraints.apply_to_bounds(model, bounds)
     pm = ParamMap(model, bounds, total_mass)
@@ -1715,7 +1781,7 @@ def fit_converged(model: LumpedModel, data: MeasuredData, bounds: Bounds, total_
         if key not in data.values:
             continue
         mer = _Merit(pm, res_abs, f"J{i + 1}", constraints=constraints)
-        sr = _search(mer, streams[i], st)
+        sr = _search(mer, streams[i], st, runs=runs)
         th, J, feas = _endpoints(mer, sr, constraints, bounds)
         val = np.where(feas, J[:, i], np.inf)
         best = float(np.min(val))
@@ -1743,7 +1809,7 @@ def fit_converged(model: LumpedModel, data: MeasuredData, bounds: Bounds, total_
     extra = np.vstack(seeds_u)
     for attempt in range(3):
         mer = _Merit(pm, res_abs, "eq15", J_star=J_star, constraints=constraints)
-        sr = _search(mer, streams[3 + attempt], st, extra_u=extra)
+        sr = _search(mer, streams[3 + attempt], st, extra_u=extra, runs=runs)
         th, J, feas = _endpoints(mer, sr, constraints, bounds)
         crit = np.where(feas, global_criterion(J, J_star), np.inf)
         Jall, Tall, Fall = np.vstack([Jall, J]), np.vstack([Tall, th]), np.concatenate([Fall, feas])
