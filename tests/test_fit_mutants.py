@@ -1162,10 +1162,10 @@ def test_a_weak_ideal_point_is_lowered_and_eq15_searched_again(monkeypatch):
 
     real = fit_mod._search
 
-    def weak_single_objective_searches(merit, rng, st, extra_u=None):
+    def weak_single_objective_searches(merit, rng, st, extra_u=None, runs=None):
         if merit.kind != "eq15":
             st = replace(st, n_starts=3, max_iter=1, hop_rounds=0, polish_top=1, polish_iter=1, slsqp_top=0)
-        return real(merit, rng, st, extra_u)
+        return real(merit, rng, st, extra_u, runs)
 
     monkeypatch.setattr(fit_mod, "_search", weak_single_objective_searches)
     model = _sdof()
@@ -1416,9 +1416,9 @@ def test_eq15_search_starts_from_the_single_objective_end_points(monkeypatch):
 
     real, given = fit_mod._search, {}
 
-    def spy(merit, rng, st, extra_u=None):
+    def spy(merit, rng, st, extra_u=None, runs=None):
         given[merit.kind] = None if extra_u is None else np.array(extra_u)
-        return real(merit, rng, st, extra_u)
+        return real(merit, rng, st, extra_u, runs)
 
     monkeypatch.setattr(fit_mod, "_search", spy)
     model = _sdof()
