@@ -1506,3 +1506,26 @@ def test_identifiability_share_of_a_dropped_direction_is_relative_to_the_paramet
     df = identifiability(model, th0, None, Bounds.from_config(model, BOUNDS_CFG), 60.0).set_index("parameter")
     assert np.isinf(df.loc["m2", "rel_sd_linearised"]) and np.isinf(df.loc["k1", "rel_sd_linearised"])
     assert np.isfinite(df.loc[["k2", "c1", "c2"], "rel_sd_linearised"]).all()
+
+
+def test_workers_share_the_chunks_and_change_nothing():
+    """The local runs of a fit shared out to a process pool give exactly the fit of one process;
+    a batch in chunks is the chunks' runs put together."""
+    from seatvib.fit import LMTrace, ParamMap, _LocalRuns, _Merit, _Residuals, lm_batched
+
+    model = _sdof()
+    data = _data(model, model.defaults)
+    b = Bounds.from_config(model, BOUNDS_CFG)
+    pc = PhysicalConstraints(max_static_deflection_m=0.008, min_damping_ratio_above_band=None)
+    st = ConvergedSettings(seed=3, **{**TINY, "lm_chunks": 3, "slsqp_top": 2, "polish_top": 3})
+    one = fit_converged(model, data, b, 60.0, st, pc)
+    two = fit_converged(model, data, b, 60.0, st, pc, workers=2)
+    np.testing.assert_array_equal(one.theta, two.theta)
+    assert one.diagnostics == two.diagnostics
+    mer = _Merit(ParamMap(model, b, 60.0), _Residuals(model, data), "J3", constraints=pc)
+    u = mer.pmap.random(np.random.default_rng(2), 7)
+    got = _LocalRuns(3)(mer, u, 20)
+    parts = [lm_batched(mer, u[i], max_iter=20) for i in (slice(0, 3), slice(3, 5), slice(5, 7))]
+    want = LMTrace(*(np.concatenate([getattr(p, k) for p in parts]) for k in ("u", "merit", "n_iter", "converged")))
+    for k in ("u", "merit", "n_iter", "converged"):
+        np.testing.assert_array_equal(getattr(got, k), getattr(want, k))

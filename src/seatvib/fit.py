@@ -1478,12 +1478,13 @@ def _lm_chunk(job):
 @dataclass
 class _LocalRuns:
     """Batches of local LM runs, split into ``chunks`` fixed chunks of rows (contiguous, in
-    order): chunk 0 in this process, the others on ``pool`` (a process pool) when given, else
-    here one after the other. Each row's run depends only on its chunk, so the result is the same
-    with or without the pool."""
+    order): chunk 0 in this process, the others on ``pool`` (a process pool of ``workers - 1``
+    processes) when given, else here one after the other. Each row's run depends only on its
+    chunk, so the result is the same with or without the pool."""
 
     chunks: int = 1
     pool: object = None
+    workers: int = 1     # the processes: this one and the pool's
 
     def __call__(self, merit: _Merit, u: np.ndarray, max_iter: int) -> LMTrace:
         parts = [p for p in np.array_split(np.arange(len(u)), max(1, self.chunks)) if p.size]
@@ -1495,6 +1496,13 @@ class _LocalRuns:
             futures = [self.pool.submit(_lm_chunk, (merit, u[p], max_iter)) for p in parts[1:]]
             out = [lm_batched(merit, u[parts[0]], max_iter=max_iter)] + [f.result() for f in futures]
         return LMTrace(*(np.concatenate([getattr(t, k) for t in out]) for k in ("u", "merit", "n_iter", "converged")))
+
+    def polish(self, merit: _Merit, u: np.ndarray) -> list[tuple[np.ndarray, float]]:
+        """:func:`_slsqp_polish` of every row of ``u`` (each on its own; shared out with the pool)."""
+        slots = self.workers if self.pool is not None else 1
+        futures = {j: self.pool.submit(_slsqp_polish, merit, u[j]) for j in range(len(u)) if j % slots}
+        here = {j: _slsqp_polish(merit, u[j]) for j in range(len(u)) if j not in futures}
+        return [futures[j].result() if j in futures else here[j] for j in range(len(u))]
 
 
 def _worker_pool(workers: int):
@@ -1611,8 +1619,7 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
         feasible = is_physical(pm.model, th_top, merit.constraints, pm.bounds)
     else:
         feasible = np.ones(top.size, dtype=bool)
-    for i, ok in zip(top, feasible):
-        u_new, f_new = _slsqp_polish(merit, Uc[i])
+    for i, ok, (u_new, f_new) in zip(top, feasible, runs.polish(merit, Uc[top])):
         # a feasible polish replaces an infeasible end point even if its merit is higher: the
         # penalised merit of a point just past a limit can be below every feasible merit
         if f_new < Fc[i] or (np.isfinite(f_new) and not ok):
@@ -1759,9 +1766,10 @@ def fit_converged(model: LumpedModel, data: MeasuredData, bounds: Bounds, total_
     (``settings.lm_chunks``); the result is the same for any number of workers.
     """
     st = settings or ConvergedSettings()
-    pool = _worker_pool(min(int(workers), st.lm_chunks))
+    workers = max(1, min(int(workers), st.lm_chunks))
+    pool = _worker_pool(workers)
     try:
-        return _fit_converged(model, data, bounds, total_mass, st, constraints, _LocalRuns(st.lm_chunks, pool))
+        return _fit_converged(model, data, bounds, total_mass, st, constraints, _LocalRuns(st.lm_chunks, pool, workers))
     finally:
         if pool is not None:
             pool.shutdown()
