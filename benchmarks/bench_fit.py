@@ -10,12 +10,13 @@ In one run, on the same data (Boileau, Table 1) and the paper's own bounds (``fi
    ``scipy.optimize.least_squares`` (trust-region reflective, the same analytic Jacobian, one
    start at a time) and CMA-ES (``cma``, population evaluated in one batched FRF call, the same
    number of merit evaluations as the LM used): the best J3 and the median J3 reached, and time.
-3. The physical fit (``fit_converged`` with ``fit.physical``, the default refit) and the ensemble
-   (``seatvib.fit.ensemble``, config ``fit.ensemble``) around it: J reached and time, and their sum
-   against the 60 s target for the whole converged fit.
+3. The physical fit (``fit_converged`` with ``fit.physical``, the default refit) with 2 worker
+   processes (the 2-core machine) and with 1, interleaved, and the ensemble
+   (``seatvib.fit.ensemble``, config ``fit.ensemble``) around it: J reached and time, and the sum
+   of the 2-worker fit and the ensemble against the 60 s target for the whole converged fit.
 4. One merit evaluation under the physical rules (200 random starts, value, gradient, Gauss-Newton
    Hessian): the compiled path (``_Merit(method="kernel")``: the data terms, the static deflections
-   and the penalty assembly in numba) against the numpy path (``method="numpy"``).
+   and the derivatives of the damping rules in numba) against the numpy path (``method="numpy"``).
 
 Timing protocol: benchmarks/timing.py (set-up outside the timed region, a warm-up, the same
 number of runs per side, median with min-max, load noted). The whole fits are warmed up with a
@@ -130,9 +131,13 @@ def main():
     # 3. the physical fit (the default refit, config fit.physical) and the ensemble around it
     pc = PhysicalConstraints.from_config(cfg["physical"], total)
     fit_converged(model, data, bounds, total, tiny_cs, pc)
-    t_ph = measure(lambda: fit_converged(model, data, bounds, total, tiny_cs if args.smoke else cs, pc),
-                   runs=args.runs, warmup=0)
+    cs_ph = tiny_cs if args.smoke else cs
+    t = compare({"w2": lambda: fit_converged(model, data, bounds, total, cs_ph, pc, workers=2),
+                 "w1": lambda: fit_converged(model, data, bounds, total, cs_ph, pc, workers=1)},
+                runs=args.runs, warmup=0)
+    t_ph, t_ph1 = t["w2"], t["w1"]
     phys = t_ph.result
+    same = bool(np.array_equal(phys.theta, t_ph1.result.theta))
     t_en = measure(lambda: ensemble(model, data, bounds, total, phys.theta, es, pc), runs=args.runs, warmup=0)
     en = t_en.result
     whole = t_ph.median + t_en.median
@@ -186,12 +191,20 @@ def main():
         "",
         "| step | J1* / J2* / J3* | J1 / J2 / J3 of the refit | Eq 15 | time |",
         "|---|---|---|---|---|",
-        f"| `fit_converged` with the physical rules | {js(phys.J_star)} | {js(phys.J)} | {phys.criterion:.4g} | "
-        f"{t_ph.text()} |",
+        f"| `fit_converged` with the physical rules, 2 worker processes | {js(phys.J_star)} | {js(phys.J)} | "
+        f"{phys.criterion:.4g} | {t_ph.text()} |",
+        f"| the same, 1 process | {js(t_ph1.result.J_star)} | {js(t_ph1.result.J)} | {t_ph1.result.criterion:.4g} | "
+        f"{t_ph1.text()} |",
+        "",
+        f"Time ratio 1 process / 2 workers: {ratio_text(t_ph1, t_ph)}; the two refits are "
+        f"{'bit-identical' if same else 'NOT identical'} (the batches of local runs are split into "
+        f"`fit.converged.lm_chunks` = {cs_ph.lm_chunks} fixed chunks, whatever the number of workers). "
+        f"Local LM iterations: " + ", ".join(f"{k} {d['n_lm_iterations']}" for k, d in phys.diagnostics.items()) + ".",
         "",
         "Starts within 1 % of the best: " + ", ".join(f"{k} {d['n_within_1pct']}/{d['n_starts']} "
                                                          f"({d['n_rounds']} rounds)" for k, d in phys.diagnostics.items()) + ".",
-        f"The whole converged fit of the default body (ideal point, Eq 15, ensemble; medians): {whole:.1f} s "
+        f"The whole converged fit of the default body on the 2 cores (ideal point, Eq 15 with 2 workers, then the "
+        f"ensemble; medians): {whole:.1f} s "
         f"(target of issue 9 item 5: {target_s:.0f} s; {verdict}).",
         "",
         f"emcee, {es.n_walkers} walkers × ({es.n_burn} + {es.n_steps}) steps: {t_en.text()}; acceptance "

@@ -265,8 +265,11 @@ def test_default_mode_jacobian_is_that_of_the_active_mode_constraints_only():
                              min_damping_ratio_in_band=float(zeta[2]), band_max_hz=20.0)
     c, dc = pc.violations(model, th, jac=True)
     c_all, dc_all = pc.violations(model, th, jac=True, all_jac=True)
-    assert np.all(c[0, :2] > 0) and np.all(c[0, 2:] == 0.0)        # mode 1 violated, mode 2 on its limit
-    assert np.any(dc_all[0, 2:] != 0)
+    z = eigen(model, th, vectors=False, sort=False).damping_ratio[0]   # the roots in the order of c
+    weak, on = z == zeta[0], z == zeta[2]
+    assert weak.sum() == 2 and on.sum() == 2
+    assert np.all(c[0, weak] > 0) and np.all(c[0, on] == 0.0)      # mode 1 violated, mode 2 on its limit
+    assert np.any(dc_all[0, on] != 0)
     np.testing.assert_array_equal(c, c_all)
     np.testing.assert_array_equal(dc, np.where((c > 0)[..., None], dc_all, 0.0))
 

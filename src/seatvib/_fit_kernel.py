@@ -165,6 +165,63 @@ def data_terms(theta, Jm, dkc, w, y, use, log_scale, q_out, ia, ib, seat_link,
 
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def _ssn_row(A, g, r, R, n_sets, x, M, L, b, y, act):  # pragma: no cover - compiled
+    """One row of :func:`lm_steps`: A (U, U) damped Hessian model, g (U,), r (Q,), R (Q, U);
+    writes the step to x. False if a system was not positive definite."""
+    U = g.shape[0]
+    Q = r.shape[0]
+    for q in range(Q):
+        act[q] = r[q] > 0
+    for _ in range(n_sets):
+        for i in range(U):
+            b[i] = g[i]
+            for j in range(i + 1):
+                M[i, j] = A[i, j]
+        for q in range(Q):
+            if act[q]:
+                for i in range(U):
+                    Ri = 2 * R[q, i]
+                    b[i] += Ri * r[q]
+                    for j in range(i + 1):
+                        M[i, j] += Ri * R[q, j]
+        # Cholesky M = L L^T (lower triangle of M used)
+        for j in range(U):
+            acc = M[j, j]
+            for k in range(j):
+                acc -= L[j, k] * L[j, k]
+            if not acc > 0:
+                return False
+            L[j, j] = np.sqrt(acc)
+            for i in range(j + 1, U):
+                acc = M[i, j]
+                for k in range(j):
+                    acc -= L[i, k] * L[j, k]
+                L[i, j] = acc / L[j, j]
+        for i in range(U):
+            acc = -b[i]
+            for k in range(i):
+                acc -= L[i, k] * y[k]
+            y[i] = acc / L[i, i]
+        for i in range(U - 1, -1, -1):
+            acc = y[i]
+            for k in range(i + 1, U):
+                acc -= L[k, i] * x[k]
+            x[i] = acc / L[i, i]
+        same = True
+        for q in range(Q):
+            acc = r[q]
+            for i in range(U):
+                acc += R[q, i] * x[i]
+            new = acc > 0
+            if new != act[q]:
+                same = False
+            act[q] = new
+        if same:
+            break
+    return True
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
 def lm_steps(A, g, r, R, n_sets, step):  # pragma: no cover - compiled
     """Constrained LM steps, one row at a time: minimise g du + du^T A du / 2 plus the
     linearised hinges sum_q max(0, r_q + R_q du)^2 by semi-smooth Newton on the active set.
@@ -184,68 +241,83 @@ def lm_steps(A, g, r, R, n_sets, step):  # pragma: no cover - compiled
     act = np.empty(Q, dtype=np.bool_)
     ok = np.ones(S, dtype=np.bool_)
     for s in range(S):
-        for q in range(Q):
-            act[q] = r[s, q] > 0
-        for _ in range(n_sets):
-            for i in range(U):
-                b[i] = g[s, i]
-                for j in range(i + 1):
-                    M[i, j] = A[s, i, j]
-            for q in range(Q):
-                if act[q]:
-                    for i in range(U):
-                        Ri = 2 * R[s, q, i]
-                        b[i] += Ri * r[s, q]
-                        for j in range(i + 1):
-                            M[i, j] += Ri * R[s, q, j]
-            # Cholesky M = L L^T (lower triangle of M used)
-            for j in range(U):
-                acc = M[j, j]
-                for k in range(j):
-                    acc -= L[j, k] * L[j, k]
-                if not acc > 0:
-                    ok[s] = False
-                    break
-                L[j, j] = np.sqrt(acc)
-                for i in range(j + 1, U):
-                    acc = M[i, j]
-                    for k in range(j):
-                        acc -= L[i, k] * L[j, k]
-                    L[i, j] = acc / L[j, j]
-            if not ok[s]:
-                break
-            for i in range(U):
-                acc = -b[i]
-                for k in range(i):
-                    acc -= L[i, k] * y[k]
-                y[i] = acc / L[i, i]
-            for i in range(U - 1, -1, -1):
-                acc = y[i]
-                for k in range(i + 1, U):
-                    acc -= L[k, i] * x[k]
-                x[i] = acc / L[i, i]
-            for i in range(U):
-                step[s, i] = x[i]
-            same = True
-            for q in range(Q):
-                acc = r[s, q]
-                for i in range(U):
-                    acc += R[s, q, i] * x[i]
-                new = acc > 0
-                if new != act[q]:
-                    same = False
-                act[q] = new
-            if same:
-                break
+        ok[s] = _ssn_row(A[s], g[s], r[s], R[s], n_sets, x, M, L, b, y, act)
+        for i in range(U):
+            step[s, i] = x[i]
     return ok
 
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
-def damping_terms(lam, M, C, K, D, dzeta):  # pragma: no cover - compiled
+def lm_propose(H, g, r, R, idx, lam, floor, max_step, n_sets, step, pred):  # pragma: no cover - compiled
+    """The constrained LM proposal of ``seatvib.fit.lm_batched`` for the live rows ``idx``.
+
+    Per row s: Marquardt damping dd = max(diag H, floor mean(diag H)); the step of
+    :func:`lm_steps` with A = H + lam_s diag(dd), lam_s raised 4-fold (at least to 1e-8) while
+    the step leaves the trust radius max|du| <= max_step (at most 40 times); then the
+    predicted reduction of the piecewise model, -(g du + du H du / 2) - sum_q (max(0, r_q +
+    R_q du)^2 - max(0, r_q)^2). Writes step (k, U), pred (k,) and lam[idx] in place; returns
+    a flag per live row (False: a system was not positive definite; that row is to be redone).
+    The same as the numpy path (tested)."""
+    U = g.shape[1]
+    Q = r.shape[1]
+    A = np.empty((U, U))
+    dd = np.empty(U)
+    M = np.empty((U, U))
+    L = np.empty((U, U))
+    b = np.empty(U)
+    y = np.empty(U)
+    x = np.empty(U)
+    act = np.empty(Q, dtype=np.bool_)
+    ok = np.ones(idx.shape[0], dtype=np.bool_)
+    for t in range(idx.shape[0]):
+        s = idx[t]
+        mean = 0.0
+        for i in range(U):
+            mean += H[s, i, i]
+        mean /= U
+        for i in range(U):
+            dd[i] = max(H[s, i, i], floor * mean) + 1e-300
+        lm = lam[s]
+        for _ in range(40):
+            for i in range(U):
+                for j in range(i + 1):
+                    A[i, j] = H[s, i, j]
+                A[i, i] += lm * dd[i]
+            if not _ssn_row(A, g[s], r[s], R[s], n_sets, x, M, L, b, y, act):
+                ok[t] = False
+                break
+            big = 0.0
+            for i in range(U):
+                big = max(big, abs(x[i]))
+            if not big > max_step:
+                break
+            lm = max(lm * 4.0, 1e-8)
+        lam[s] = lm
+        quad = 0.0
+        for i in range(U):
+            step[t, i] = x[i]
+            acc = 0.0
+            for j in range(U):
+                acc += H[s, i, j] * x[j]
+            quad += g[s, i] * x[i] + 0.5 * x[i] * acc
+        pen = 0.0
+        for q in range(Q):
+            acc = r[s, q]
+            for i in range(U):
+                acc += R[s, q, i] * x[i]
+            pen += max(acc, 0.0) ** 2 - max(r[s, q], 0.0) ** 2
+        pred[t] = -quad - pen
+    return ok
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def damping_terms(lam, body, M, C, K, D, dzeta):  # pragma: no cover - compiled
     """d zeta / d theta of given simple roots (zeta = -Re lambda / |lambda|).
 
-    lam (k,) complex roots of det(lambda^2 M + lambda C + K) = 0 with their matrices M, C, K
-    (k, n, n); D (L, n) link incidence. The displacement eigenvector x by one step of inverse
+    lam (k,) complex roots of det(lambda^2 M + lambda C + K) = 0, root r of body ``body[r]``
+    with the matrices M[body[r]], C[...], K[...] ((N, n, n)); D (L, n) link incidence. A root
+    right after its complex conjugate of the same body (LAPACK's order) has the same zeta and
+    the same derivative, which is copied. The displacement eigenvector x by one step of inverse
     iteration, (lambda^2 M + lambda C + K) x = b (Gaussian elimination with partial pivoting),
     then d lambda = -x^T (lambda^2 dM + lambda dC + dK) x / x^T (2 lambda M + C) x (invariant to
     the scale of x). Writes dzeta (k, P), P = n masses + L stiffnesses + L dampings. The same as
@@ -258,12 +330,17 @@ def damping_terms(lam, M, C, K, D, dzeta):  # pragma: no cover - compiled
     Dx = np.empty(L, dtype=np.complex128)
     for r in range(k):
         lm = lam[r]
+        sb = body[r]
+        if r > 0 and body[r - 1] == sb and lam[r - 1] == np.conj(lm):
+            for p in range(n + 2 * L):
+                dzeta[r, p] = dzeta[r - 1, p]
+            continue
         l2 = lm * lm
         big = 0.0
         for i in range(n):
             x[i] = 1.0 + 0.1 * i
             for j in range(n):
-                Q[i, j] = l2 * M[r, i, j] + lm * C[r, i, j] + K[r, i, j]
+                Q[i, j] = l2 * M[sb, i, j] + lm * C[sb, i, j] + K[sb, i, j]
                 big = max(big, abs(Q[i, j]))
         for col in range(n):
             piv = col
@@ -294,7 +371,7 @@ def damping_terms(lam, M, C, K, D, dzeta):  # pragma: no cover - compiled
         for i in range(n):
             acc = 0.0 + 0.0j
             for j in range(n):
-                acc += (2 * lm * M[r, i, j] + C[r, i, j]) * x[j]
+                acc += (2 * lm * M[sb, i, j] + C[sb, i, j]) * x[j]
             den += x[i] * acc
         for l in range(L):
             acc = 0.0 + 0.0j

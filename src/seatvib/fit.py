@@ -845,7 +845,7 @@ class PhysicalConstraints:
 
             # eigenvalues of every body (no vectors); the eigenvectors the derivatives need, of
             # the active roots only (few), by inverse iteration (frf.root_vectors)
-            e = eigen(model, theta, vectors=False)
+            e = eigen(model, theta, vectors=False, sort=False)
             c, zmin, ruled = rule(e)
             if jac:
                 dc = np.zeros(c.shape + (P,))
@@ -853,8 +853,7 @@ class PhysicalConstraints:
                 if sa.size and kern is not None:
                     lam = e.lam[sa, ra]
                     dzeta = np.empty((lam.size, P))
-                    kern.damping_terms(np.ascontiguousarray(lam), np.ascontiguousarray(e.M[sa]),
-                                       np.ascontiguousarray(e.C[sa]), np.ascontiguousarray(e.K[sa]),
+                    kern.damping_terms(np.ascontiguousarray(lam), sa, e.M, e.C, e.K,
                                        np.ascontiguousarray(model.incidence()[0], dtype=float), dzeta)
                 elif sa.size:
                     from .frf import root_vectors
@@ -1242,6 +1241,40 @@ def _lm_steps(H, g, A, r=None, R=None, method: str = "auto"):
     return step
 
 
+def _lm_propose(H, g, r, R, idx, lam, max_step, method):
+    """LM steps of the live rows ``idx`` and their predicted reductions (numpy; the compiled
+    twin is ``_fit_kernel.lm_propose``). Updates lam[idx] in place. ``r``, ``R``: the penalty
+    residuals of a split merit (or None)."""
+    Hl, gl = H[idx], g[idx]
+    rl, Rl = (r[idx], R[idx]) if r is not None else (None, None)
+    U = gl.shape[1]
+    eye = np.eye(U)
+    d = np.einsum("sii->si", Hl)
+    # Marquardt damping (the diagonal, floored at a fraction of its mean so that directions
+    # without curvature are damped too); the step is kept within a trust radius in u by
+    # raising lambda (not by shortening a Gauss-Newton step, which in the near-null
+    # directions of a rank-deficient H would leave nothing of the useful part)
+    dd = np.maximum(d, LM_DAMPING["floor"] * d.mean(axis=1, keepdims=True)) + 1e-300
+    lam_i = lam[idx].copy()
+    step = np.zeros_like(gl)
+    todo = np.arange(idx.size)
+    for _ in range(40):
+        A = Hl[todo] + (lam_i[todo, None] * dd[todo])[:, :, None] * eye
+        st_ = _lm_steps(Hl[todo], gl[todo], A, *((rl[todo], Rl[todo]) if rl is not None else ()), method=method)
+        step[todo] = st_
+        too_big = np.max(np.abs(st_), axis=1) > max_step
+        if not too_big.any():
+            break
+        todo = todo[too_big]
+        lam_i[todo] = np.maximum(lam_i[todo] * 4.0, 1e-8)
+    lam[idx] = lam_i
+    pred = -(np.einsum("si,si->s", gl, step) + 0.5 * np.einsum("si,sij,sj->s", step, Hl, step))
+    if rl is not None:
+        lin = rl + np.einsum("squ,su->sq", Rl, step)
+        pred -= np.sum(np.maximum(lin, 0.0) ** 2 - np.maximum(rl, 0.0) ** 2, axis=1)
+    return step, pred
+
+
 def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float = 1e-10,
                xtol: float = 1e-10, max_step: float = 0.5) -> LMTrace:
     """Levenberg-Marquardt for every row of ``u0`` at once (Nielsen's damping update).
@@ -1264,6 +1297,8 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
     def evaluate(x):
         return merit.local_model(x) if split else (*merit(x), None, None)
 
+    method = getattr(merit, "method", "auto")
+    kern = _kernel_for(method) if split else None
     f, g, H, r, R = evaluate(u)
     lam = np.full(S, 1e-3)
     nu = np.full(S, 2.0)
@@ -1271,40 +1306,25 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
     f = np.where(live, f, np.inf)
     n_iter = np.zeros(S, dtype=int)
     conv = np.zeros(S, dtype=bool)
-    eye = np.eye(U)
     for _ in range(max_iter):
         idx = np.flatnonzero(live)
         if idx.size == 0:
             break
-        Hl, gl = H[idx], g[idx]
-        rl, Rl = (r[idx], R[idx]) if split else (None, None)
-        d = np.einsum("sii->si", Hl)
-        # Marquardt damping (the diagonal, floored at a fraction of its mean so that directions
-        # without curvature are damped too); the step is kept within a trust radius in u by
-        # raising lambda (not by shortening a Gauss-Newton step, which in the near-null
-        # directions of a rank-deficient H would leave nothing of the useful part)
-        dd = np.maximum(d, LM_DAMPING["floor"] * d.mean(axis=1, keepdims=True)) + 1e-300
-        lam_i = lam[idx].copy()
-        step = np.zeros_like(gl)
-        todo = np.arange(idx.size)
-        for _ in range(40):
-            A = Hl[todo] + (lam_i[todo, None] * dd[todo])[:, :, None] * eye
-            st_ = _lm_steps(Hl[todo], gl[todo], A, *((rl[todo], Rl[todo]) if split else ()),
-                            method=getattr(merit, "method", "auto"))
-            step[todo] = st_
-            too_big = np.max(np.abs(st_), axis=1) > max_step
-            if not too_big.any():
-                break
-            todo = todo[too_big]
-            lam_i[todo] = np.maximum(lam_i[todo] * 4.0, 1e-8)
-        lam[idx] = lam_i
+        if kern is not None:
+            step = np.empty((idx.size, U))
+            pred = np.empty(idx.size)
+            lam0 = lam[idx]
+            good = kern.lm_propose(H, g, r, R, idx, lam, LM_DAMPING["floor"], float(max_step), LM_ACTIVE_SET_ITER,
+                                   step, pred)
+            if not good.all():   # a system not positive definite: those rows by numpy (lstsq)
+                bad = np.flatnonzero(~good)
+                lam[idx[bad]] = lam0[bad]
+                step[bad], pred[bad] = _lm_propose(H, g, r, R, idx[bad], lam, max_step, "numpy")
+        else:
+            step, pred = _lm_propose(H, g, r, R, idx, lam, max_step, method)
         ut = u[idx] + step
         ft, gt, Ht, rt, Rt = evaluate(ut)
         ft = np.where(np.isfinite(ft), ft, np.inf)
-        pred = -(np.einsum("si,si->s", gl, step) + 0.5 * np.einsum("si,sij,sj->s", step, Hl, step))
-        if split:
-            lin = rl + np.einsum("squ,su->sq", Rl, step)
-            pred -= np.sum(np.maximum(lin, 0.0) ** 2 - np.maximum(rl, 0.0) ** 2, axis=1)
         actual = f[idx] - ft
         rho = actual / np.where(pred > 0, pred, 1e-300)
         ok = (actual > 0) & np.isfinite(ft)

@@ -310,19 +310,23 @@ def root_vectors(M: np.ndarray, C: np.ndarray, K: np.ndarray, lam: np.ndarray) -
     return x / np.linalg.norm(x, axis=-1, keepdims=True)
 
 
-def eigen(model: LumpedModel, theta: np.ndarray, vectors: bool = True) -> Eigen:
+def eigen(model: LumpedModel, theta: np.ndarray, vectors: bool = True, sort: bool = True) -> Eigen:
     """Batched eigen-analysis of the body on a fixed seat (first-order form, one LAPACK call).
 
-    ``vectors=False``: eigenvalues only (``shape`` is then None), faster."""
+    ``vectors=False``: eigenvalues only (``shape`` is then None), faster. ``sort=False`` (with
+    ``vectors=False``): in LAPACK's order (a complex-conjugate pair adjacent, the root with the
+    positive imaginary part first), for callers that treat every root alike."""
     M, C, K, _, _ = model.matrices(theta)
     N, n, _ = M.shape
-    Minv = np.linalg.inv(M)
+    minv = 1.0 / np.einsum("nii->ni", M)[:, :, None]     # M is diagonal (lumped masses)
     Aa = np.zeros((N, 2 * n, 2 * n))
     Aa[:, :n, n:] = np.eye(n)
-    Aa[:, n:, :n] = -Minv @ K
-    Aa[:, n:, n:] = -Minv @ C
+    Aa[:, n:, :n] = -(minv * K)
+    Aa[:, n:, n:] = -(minv * C)
     if not vectors:
         lam = np.linalg.eigvals(Aa)
+        if not sort:
+            return Eigen(lam, None, M, C, K)
         order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, axis=1)
         return Eigen(np.take_along_axis(lam, order, axis=1), None, M, C, K)
     lam, vec = np.linalg.eig(Aa)
