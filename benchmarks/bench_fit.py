@@ -229,7 +229,7 @@ def main():
         f"ratio {ratio_text(t_mn, t_mk)}.",
         "",
         headline("one merit evaluation under the physical rules (200 starts: value, gradient, GN Hessian, penalties)",
-                 f"{t_mk.text()}, compiled data terms, static deflections and penalty assembly",
+                 f"{t_mk.text()}, compiled data terms, static deflections and damping-rule derivatives",
                  f"the numpy path (`method=\"numpy\"`): {t_mn.text()}", (t_mn, t_mk)),
         "",
         headline(f"one objective (J3) from {n_local} random starts, ≤ {it} iterations each",

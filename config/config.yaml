@@ -63,6 +63,7 @@ fit:
     polish_iter: 1500
     slsqp_top: 5           # ... of which the best are polished by SLSQP with the constraints held exactly
     n_eq15_seeds: 10       # best end points of each J_i search given to the Eq 15 search (to island 0 only)
+    lm_chunks: 2           # fixed chunks of every batch of local runs (what worker processes share; the result depends on this, not on the workers)
 
   # Physically plausible bodies (issue 9, item 2). Used by the physical refit; the fit on the
   # paper's own bounds above ignores this block. null switches a rule off.

@@ -288,9 +288,11 @@ def test_converged_fit_writes_its_convergence_and_beats_the_tiny_ga(apm_fit, apm
 
 
 def test_fit_is_reproducible_for_a_seed(apm_fit, tmp_path, capsys):
+    """The same seed gives the same files, also with the local runs shared out to 2 worker processes."""
     _, d = apm_fit
     rc, _, _ = run(capsys, "fit", d / "apm.csv", "--out", tmp_path / "again", "--settings", d / "small.yaml",
-                   "--starts", "6", "--seed", "5", "--total-mass", "62.5", "--interval-steps", "60", "-q")
+                   "--starts", "6", "--seed", "5", "--total-mass", "62.5", "--interval-steps", "60", "-q",
+                   "--workers", "2")
     assert rc == 0
     for f in ("parameters.csv", "convergence.csv", "summary.json"):
         assert (tmp_path / "again" / f).read_bytes() == (d / "out" / f).read_bytes(), f
@@ -570,6 +572,9 @@ BAD = [
     ("fit --physical with ga", ["fit", str(BOILEAU), "--out", "{dir}/o", "--method", "ga", "--physical", "{base}"],
      ["--physical", "--method converged"]),
     ("fit --starts 0", ["fit", str(BOILEAU), "--out", "{dir}/o", "--starts", "0"], ["--starts", ">= 1"]),
+    ("fit --workers 0", ["fit", str(BOILEAU), "--out", "{dir}/o", "--workers", "0"], ["--workers", ">= 1"]),
+    ("fit --workers with ga", ["fit", str(BOILEAU), "--out", "{dir}/o", "--method", "ga", "--workers", "2"],
+     ["--workers", "--method converged"]),
     ("fit --hop-rounds -1", ["fit", str(BOILEAU), "--out", "{dir}/o", "--hop-rounds", "-1"], ["--hop-rounds"]),
     ("fit --settings unknown key", ["fit", str(BOILEAU), "--out", "{dir}/o", "--settings", "{settings_bad}"],
      ["settings.yaml", "fit.converged", "n_start"]),

@@ -848,7 +848,8 @@ PHYSICAL_KEYS = ("max_static_deflection_m", "band_max_hz", "min_damping_ratio_ab
                  "mass_fraction_ranges", "g_m_per_s2", "penalty_weight")
 
 
-def _fit(model, data, bounds, total_mass_kg, method: str, settings, constraints=None, interval_steps: int = 0):
+def _fit(model, data, bounds, total_mass_kg, method: str, settings, constraints=None, interval_steps: int = 0,
+         workers: int = 1):
     """The numerics of ``seatvib fit``: :func:`seatvib.fit.fit_converged` (``settings`` a ConvergedSettings,
     optional physical ``constraints``) or :func:`seatvib.fit.fit_paper` (GASettings); then, with
     ``interval_steps`` > 0, the parameters' 95 % intervals from :func:`seatvib.fit.ensemble` (emcee around the
@@ -859,7 +860,7 @@ def _fit(model, data, bounds, total_mass_kg, method: str, settings, constraints=
     if method == "ga":
         res = fit_paper(model, data, bounds, total_mass_kg, settings)
     else:
-        res = fit_converged(model, data, bounds, total_mass_kg, settings, constraints)
+        res = fit_converged(model, data, bounds, total_mass_kg, settings, constraints, workers=workers)
     if interval_steps <= 0:
         return res, None
     responses = tuple(r for r in ("stht", "apm") if r in data.values) or tuple(data.values)
@@ -916,7 +917,7 @@ def _fit_settings(a):
 
     if a.method == "ga":
         given = [o for o, v in (("--starts", a.starts), ("--hop-rounds", a.hop_rounds), ("--settings", a.settings),
-                                ("--physical", a.physical)) if v is not None]
+                                ("--physical", a.physical), ("--workers", a.workers)) if v is not None]
         if given:
             raise CLIError(f"{given[0]}: only with --method converged (the GA has --ga-pop, --ga-gen, --no-polish)")
         seed = 1 if a.seed is None else a.seed
@@ -1043,7 +1044,8 @@ def cmd_fit(a) -> int:
                 + (", physical constraints" if constraints else ""))
     with _Progress(desc, ["fit", "figures"], a.quiet) as bar:
         bar.step("fit")
-        res, intervals = _fit(model, data, bounds, total, a.method, settings, constraints, a.interval_steps)
+        res, intervals = _fit(model, data, bounds, total, a.method, settings, constraints, a.interval_steps,
+                              a.workers or 1)
         bar.step("figures")
         start_label = (f"{model.name}, published Table 2" if a.model is None else f"{model.name}, values of "
                        f"{model_path.name}")
@@ -1166,6 +1168,9 @@ def _add_fit(sub) -> None:
     g.add_argument("--starts", type=integer(1), default=None, help="random starts per objective (default 300)")
     g.add_argument("--hop-rounds", type=integer(0), default=None,
                    help="basin-hopping rounds at most (default 60; 0: the multistart and the polish only)")
+    g.add_argument("--workers", type=integer(1), default=None,
+                   help="processes that share the local runs (default 1; at most fit.converged.lm_chunks, 2 by "
+                        "default, are used; the result is the same for any number)")
     g = p.add_argument_group("the paper's GA (--method ga)")
     g.add_argument("--ga-pop", type=integer(2), default=None, help="GA population (default 100, as the workflow)")
     g.add_argument("--ga-gen", type=integer(1), default=None, help="GA generations (default 300, as the workflow)")

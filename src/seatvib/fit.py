@@ -729,10 +729,11 @@ class PhysicalConstraints:
     * ``penalty_weight``: weight w of the penalty residuals w max(c, 0) the LM search adds for
       the constraints (c normalised: 1 = the limit exceeded by its own size). The end points are
       then polished by SLSQP with the constraints held exactly, and only feasible ones count, so
-      w sets how the search moves, not what it accepts. A stiff penalty (1e3) traps LM at an
+      w sets how the search moves, not what it accepts. A stiff penalty (1e3) trapped LM at an
       active limit: from 100 random starts the median J3 after 600 iterations was 558 with
       w = 1e3 and 174 with w = 30, and the physical J3 search of seed 6 ended 3.7 % above the
-      best basin that w = 30 reaches.
+      best basin that w = 30 reaches (measured with the earlier LM step, which modelled only
+      the active hinges; the step of :func:`lm_batched` now linearises every hinge).
     """
 
     max_static_deflection_m: float | None = 0.05
@@ -1186,8 +1187,8 @@ class LMTrace:
 
 
 LM_DAMPING = {"floor": 1e-2}
-# semi-smooth Newton iterations of the constrained LM step (the active set of the linearised
-# hinges; a convex piecewise quadratic, it settles in two or three)
+# semi-smooth Newton iterations (at most) of the constrained LM step: the active set of the
+# linearised hinges of a convex piecewise quadratic
 LM_ACTIVE_SET_ITER = 8
 
 
@@ -1383,8 +1384,8 @@ class ConvergedSettings:
     polish_top, polish_iter : the best ``polish_top`` distinct end points are finally run to
         convergence with up to ``polish_iter`` LM iterations.
     slsqp_top : of those, the best ``slsqp_top`` distinct ones are polished by SLSQP with the bounds
-        and the physical constraints as exact constraints (the penalty LM creeps along an active
-        constraint; SLSQP lands on it).
+        and the physical constraints as exact constraints (with a finite penalty weight the LM end
+        point sits a little past an active limit; SLSQP puts it on the limit).
     n_eq15_seeds : best distinct end points of each single-objective search given to the Eq 15
         search as extra starts.
     lm_chunks : every batch of local runs is split into this many fixed chunks of rows, each run

@@ -98,6 +98,7 @@ properties:
           polish_iter: {type: integer, minimum: 1}
           slsqp_top: {type: integer, minimum: 0}
           n_eq15_seeds: {type: integer, minimum: 1}
+          lm_chunks: {type: integer, minimum: 1}
       physical:
         type: object
         additionalProperties: false
