@@ -136,3 +136,20 @@ def test_lm_steps_kernel_equals_numpy_and_minimises_the_piecewise_model():
         plain = np.linalg.solve(A[s], -g[s])
         n_changed += not np.allclose(plain, got[s])
     assert n_changed > len(g) // 2     # the hinges matter in most of these problems
+
+
+def test_compiled_mass_map_is_bit_identical_to_numpy(paper_model):
+    """ParamMap.of_s: the compiled masses and their Jacobian rows equal the numpy path to the bit
+    (the paper-bounds fits do not change with the kernel), also with tight mass ranges and s on the
+    bounds."""
+    from seatvib.fit import PhysicalConstraints
+
+    b = Bounds.from_config(paper_model, BOUNDS)
+    pc = PhysicalConstraints(mass_ranges_kg={"m1": (6.0, 27.0), "m6": (3.7, 5.5)})
+    for bounds in (b, pc.apply_to_bounds(paper_model, b)):
+        pk, pn = ParamMap(paper_model, bounds, 60.98), ParamMap(paper_model, bounds, 60.98)
+        pn.method = "numpy"
+        s = np.random.default_rng(7).uniform(size=(500, pk.U))
+        s[:5], s[5:10] = 0.0, 1.0
+        for a, c in zip(pk.of_s(s), pn.of_s(s)):
+            np.testing.assert_array_equal(a, c)

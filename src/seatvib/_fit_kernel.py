@@ -463,6 +463,48 @@ def static_terms(theta, D, g, limit, margin, c, dc):  # pragma: no cover - compi
                 dc[s, l, n + j] = sg * (-acc * ext[j]) / limit
 
 
+@nb.njit(cache=True, nogil=True, error_model="numpy")   # no fastmath: the rounding of the numpy path
+def mass_map(s, total, m_lo, m_hi, rest_lo, rest_hi, theta, jac):  # pragma: no cover - compiled
+    """The masses of ``seatvib.fit.ParamMap.of_s`` and their rows of dtheta/ds, in place.
+
+    s (S, U); mass i < n - 1 = a + (b - a) s_i with a, b its bounds given the mass left
+    R and the bounds of the masses after it (a = max(lo_i, R - sum hi_after), b = min(hi_i, R -
+    sum lo_after)); the last mass is what is left. Writes theta[:, :n] and jac[:, :n, :] with
+    the same operations in the same order as the numpy path, so the results are bit-identical
+    (tested)."""
+    S = s.shape[0]
+    n = m_lo.shape[0]
+    U = jac.shape[2]
+    dR = np.empty(U)
+    for r in range(S):
+        R = total
+        for k in range(U):
+            dR[k] = 0.0
+        for i in range(n - 1):
+            ra = R - rest_hi[i]
+            rb = R - rest_lo[i]
+            a = max(m_lo[i], ra)
+            b = min(m_hi[i], rb)
+            fa = 1.0 if ra > m_lo[i] else 0.0
+            fb = 1.0 if rb < m_hi[i] else 0.0
+            si = s[r, i]
+            mi = a + (b - a) * si
+            for k in range(U):
+                da = fa * dR[k]
+                db = fb * dR[k]
+                d = da + (db - da) * si
+                if k == i:
+                    d += b - a
+                jac[r, i, k] = d
+            theta[r, i] = mi
+            R = R - mi
+            for k in range(U):
+                dR[k] = dR[k] - jac[r, i, k]
+        theta[r, n - 1] = R
+        for k in range(U):
+            jac[r, n - 1, k] = dR[k]
+
+
 def link_tables(links, n: int):
     """ia, ib (indices into [seat, m_1..m_n]) and seat_link flags of a model's links."""
     ia = np.array([i + 1 for i, _ in links], dtype=np.int64)

@@ -612,7 +612,10 @@ class ParamMap:
     ``theta, jac = pmap(u)`` with ``jac`` = dtheta/du (S, P, P-1); ``pmap.to_u(theta)`` is the
     inverse (theta must satisfy the bounds and the mass sum); ``pmap.random(rng, S)`` draws
     starts uniform in log k, log c and uniform (Dirichlet(1)) on the mass constraint set.
+    ``method``: the masses by the compiled kernel ('auto', 'kernel') or by numpy ('numpy').
     """
+
+    method = "auto"
 
     def __init__(self, model: LumpedModel, bounds: Bounds, total_mass: float):
         self.model, self.bounds, self.total = model, bounds, float(total_mass)
@@ -652,25 +655,30 @@ class ParamMap:
         n = self.n
         theta = np.empty((S, self.P))
         jac = np.zeros((S, self.P, self.U))
-        # masses
-        R = np.full(S, self.total)
-        dR = np.zeros((S, self.U))
-        for i in range(n - 1):
-            ra = R - self.rest_hi[i]
-            rb = R - self.rest_lo[i]
-            a = np.maximum(self.m_lo[i], ra)
-            b = np.minimum(self.m_hi[i], rb)
-            da = np.where(ra > self.m_lo[i], 1.0, 0.0)[:, None] * dR
-            db = np.where(rb < self.m_hi[i], 1.0, 0.0)[:, None] * dR
-            mi = a + (b - a) * s[:, i]
-            dmi = da + (db - da) * s[:, i, None]
-            dmi[:, i] += b - a
-            theta[:, i] = mi
-            jac[:, i] = dmi
-            R = R - mi
-            dR = dR - dmi
-        theta[:, n - 1] = R
-        jac[:, n - 1] = dR
+        # masses (compiled: the same operations, bit-identical)
+        kern = _kernel_for(self.method)
+        if kern is not None:
+            kern.mass_map(np.ascontiguousarray(s, dtype=float), self.total, self.m_lo, self.m_hi, self.rest_lo,
+                          self.rest_hi, theta, jac)
+        else:
+            R = np.full(S, self.total)
+            dR = np.zeros((S, self.U))
+            for i in range(n - 1):
+                ra = R - self.rest_hi[i]
+                rb = R - self.rest_lo[i]
+                a = np.maximum(self.m_lo[i], ra)
+                b = np.minimum(self.m_hi[i], rb)
+                da = np.where(ra > self.m_lo[i], 1.0, 0.0)[:, None] * dR
+                db = np.where(rb < self.m_hi[i], 1.0, 0.0)[:, None] * dR
+                mi = a + (b - a) * s[:, i]
+                dmi = da + (db - da) * s[:, i, None]
+                dmi[:, i] += b - a
+                theta[:, i] = mi
+                jac[:, i] = dmi
+                R = R - mi
+                dR = dR - dmi
+            theta[:, n - 1] = R
+            jac[:, n - 1] = dR
         # stiffness and damping
         so = s[:, n - 1:]
         x = self.x_lo + (self.x_hi - self.x_lo) * so
