@@ -118,8 +118,8 @@ def test_lm_steps_kernel_equals_numpy_and_minimises_the_piecewise_model():
     from seatvib.fit import _lm_steps
 
     A, g, r, R = _piecewise_problems()
-    got = _lm_steps(A, g, A, r, R, method="kernel")
-    ref = _lm_steps(A, g, A, r, R, method="numpy")
+    got = _lm_steps(g, A, r, R, method="kernel")
+    ref = _lm_steps(g, A, r, R, method="numpy")
     np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12)
 
     def model(x, s):

@@ -1208,8 +1208,8 @@ def _solve_steps(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.stack([-np.linalg.lstsq(a, v, rcond=None)[0] for a, v in zip(A, b)])
 
 
-def _lm_steps(H, g, A, r=None, R=None, method: str = "auto"):
-    """LM steps for rows of the damped model: minimise g du + du^T H du / 2 (A = H + damping)
+def _lm_steps(g, A, r=None, R=None, method: str = "auto"):
+    """LM steps for rows of the damped model: minimise g du + du^T A du / 2 (A = H + damping)
     plus, with penalty residuals r (S, Q) and their derivatives R (S, Q, U), the hinges
     sum_q max(0, r_q + R_q du)^2, each linearised (not only those active at du = 0).
 
@@ -1231,7 +1231,7 @@ def _lm_steps(H, g, A, r=None, R=None, method: str = "auto"):
         if ok.all():
             return step
         bad = np.flatnonzero(~ok)
-        step[bad] = _lm_steps(H[bad], g[bad], A[bad], r[bad], R[bad], method="numpy")
+        step[bad] = _lm_steps(g[bad], A[bad], r[bad], R[bad], method="numpy")
         return step
     act = r > 0
     step = np.zeros_like(g)
@@ -1269,7 +1269,7 @@ def _lm_propose(H, g, r, R, idx, lam, max_step, method):
     todo = np.arange(idx.size)
     for _ in range(40):
         A = Hl[todo] + (lam_i[todo, None] * dd[todo])[:, :, None] * eye
-        st_ = _lm_steps(Hl[todo], gl[todo], A, *((rl[todo], Rl[todo]) if rl is not None else ()), method=method)
+        st_ = _lm_steps(gl[todo], A, *((rl[todo], Rl[todo]) if rl is not None else ()), method=method)
         step[todo] = st_
         too_big = np.max(np.abs(st_), axis=1) > max_step
         if not too_big.any():
