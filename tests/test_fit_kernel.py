@@ -153,3 +153,67 @@ def test_compiled_mass_map_is_bit_identical_to_numpy(paper_model):
         s[:5], s[5:10] = 0.0, 1.0
         for a, c in zip(pk.of_s(s), pn.of_s(s)):
             np.testing.assert_array_equal(a, c)
+
+
+def test_lm_proposal_kernel_equals_numpy():
+    """The compiled LM proposal (damping floor, trust radius by raising lambda, active-set step,
+    piecewise predicted reduction) against its numpy twin, for a subset of live rows; lambda of
+    the other rows untouched; steps big enough that the trust radius binds for some rows."""
+    from seatvib.fit import LM_ACTIVE_SET_ITER, LM_DAMPING, _lm_propose
+    from seatvib._fit_kernel import lm_propose
+
+    A, g, r, R = _piecewise_problems(S=40)
+    H = A - 0.1 * np.eye(A.shape[1])              # PSD Gauss-Newton-like Hessians
+    H[3] = np.diag(np.r_[np.ones(3), np.zeros(4)])  # rank-deficient: the damping floor matters
+    g = 3.0 * g
+    idx = np.arange(0, 40, 3)
+    lam0 = np.geomspace(1e-6, 10.0, 40)
+    lam_n, lam_k = lam0.copy(), lam0.copy()
+    step_n, pred_n = _lm_propose(H, g, r, R, idx, lam_n, 0.5, "numpy")
+    step_k, pred_k = np.empty((idx.size, g.shape[1])), np.empty(idx.size)
+    ok = lm_propose(H, g, r, R, idx, lam_k, LM_DAMPING["floor"], 0.5, LM_ACTIVE_SET_ITER, step_k, pred_k)
+    assert ok.all()
+    np.testing.assert_allclose(step_k, step_n, rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(pred_k, pred_n, rtol=1e-8, atol=1e-12)
+    np.testing.assert_array_equal(lam_k, lam_n)
+    assert np.any(lam_n[idx] > lam0[idx])                         # the trust radius raised some lambdas
+    assert np.all(np.max(np.abs(step_n), axis=1) <= 0.5 + 1e-12)
+    rest = np.setdiff1d(np.arange(40), idx)
+    np.testing.assert_array_equal(lam_k[rest], lam0[rest])
+    assert np.all(pred_n > 0)                                     # a descent step of a convex model
+
+
+def test_lm_batched_falls_back_where_the_step_system_is_not_positive_definite(paper_model, boileau, monkeypatch):
+    """A Hessian model with a negative direction (no Cholesky): the compiled proposal flags the row
+    and lm_batched solves that row by numpy instead; the run goes on and stays finite."""
+    import seatvib.fit as fit_mod
+    from seatvib.fit import PhysicalConstraints, _Merit, lm_batched
+
+    real, fallbacks = fit_mod._lm_propose, []
+
+    def spy(H, g, r, R, idx, lam, max_step, method):
+        fallbacks.append((method, len(idx)))
+        return real(H, g, r, R, idx, lam, max_step, method)
+
+    monkeypatch.setattr(fit_mod, "_lm_propose", spy)
+
+    pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
+    pm = ParamMap(paper_model, Bounds.from_config(paper_model, BOUNDS), 60.98)
+    mer = _Merit(pm, _Residuals(paper_model, boileau, "abs"), "J2", constraints=pc)
+    calls = []
+
+    class Indefinite:
+        constraints = pc
+        method = "auto"
+
+        def local_model(self, u):
+            f, g, H, r, R = mer.local_model(u)
+            H = H.copy()
+            H[0] -= 1e6 * np.eye(H.shape[1])      # row 0: indefinite however lambda is chosen (small lambda)
+            calls.append(len(u))
+            return f, g, H, r, R
+
+    u0 = pm.random(np.random.default_rng(2), 3)
+    tr = lm_batched(Indefinite(), u0, max_iter=3)
+    assert len(calls) > 1 and np.all(np.isfinite(tr.merit))
+    assert fallbacks and all(m == "numpy" and k == 1 for m, k in fallbacks)   # row 0 alone, by numpy
