@@ -1529,3 +1529,13 @@ def test_workers_share_the_chunks_and_change_nothing():
     want = LMTrace(*(np.concatenate([getattr(p, k) for p in parts]) for k in ("u", "merit", "n_iter", "converged")))
     for k in ("u", "merit", "n_iter", "converged"):
         np.testing.assert_array_equal(getattr(got, k), getattr(want, k))
+    # a spawned pool (the start method off Linux) gives the same runs
+    from seatvib.fit import _worker_pool
+
+    pool = _worker_pool(2, "spawn")
+    try:
+        spawned = _LocalRuns(3, pool, 2)(mer, u, 20)
+    finally:
+        pool.shutdown()
+    for k in ("u", "merit", "n_iter", "converged"):
+        np.testing.assert_array_equal(getattr(spawned, k), getattr(want, k))

@@ -1534,15 +1534,19 @@ class _LocalRuns:
         return [futures[j].result() if j in futures else here[j] for j in range(len(u))]
 
 
-def _worker_pool(workers: int):
-    """A process pool of ``workers - 1`` processes (the caller is the other worker), or None."""
+def _worker_pool(workers: int, start_method: str | None = None):
+    """A process pool of ``workers - 1`` processes (the caller is the other worker), or None.
+
+    Started by fork on Linux (the workers inherit the compiled kernels), else by spawn (fork is
+    unsafe on macOS); ``start_method`` overrides."""
     if workers <= 1:
         return None
     import multiprocessing as mp
+    import sys
     from concurrent.futures import ProcessPoolExecutor
 
-    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
-    return ProcessPoolExecutor(max_workers=workers - 1, mp_context=ctx)
+    method = start_method or ("fork" if sys.platform.startswith("linux") else "spawn")
+    return ProcessPoolExecutor(max_workers=workers - 1, mp_context=mp.get_context(method))
 
 
 def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
