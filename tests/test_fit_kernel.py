@@ -109,17 +109,21 @@ def _piecewise_problems(S=60, U=7, Q=5, seed=3):
     return A, g, r, R
 
 
-def test_lm_steps_kernel_equals_numpy_and_minimises_the_piecewise_model():
+def test_lm_step_kernel_equals_numpy_and_minimises_the_piecewise_model():
     """The constrained LM step (compiled and numpy) is the minimiser of the convex piecewise
-    quadratic g du + du A du / 2 + sum max(0, r + R du)^2: the same step from both paths, its
+    quadratic g du + du A du / 2 + sum max(0, r + R du)^2: the same step from both paths (the
+    compiled one through the LM proposal with lambda = 0 and no trust radius, so A itself), its
     gradient zero, and no better point found by a general minimiser."""
     from scipy.optimize import minimize
 
-    from seatvib.fit import _lm_steps
+    from seatvib._fit_kernel import lm_propose
+    from seatvib.fit import LM_ACTIVE_SET_ITER, _lm_steps
 
     A, g, r, R = _piecewise_problems()
-    got = _lm_steps(g, A, r, R, method="kernel")
-    ref = _lm_steps(g, A, r, R, method="numpy")
+    ref = _lm_steps(g, A, r, R)
+    got, pred = np.empty_like(g), np.empty(len(g))
+    ok = lm_propose(A, g, r, R, np.arange(len(g)), np.zeros(len(g)), 1e-2, np.inf, LM_ACTIVE_SET_ITER, got, pred)
+    assert ok.all()
     np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-12)
 
     def model(x, s):
@@ -169,7 +173,7 @@ def test_lm_proposal_kernel_equals_numpy():
     idx = np.arange(0, 40, 3)
     lam0 = np.geomspace(1e-6, 10.0, 40)
     lam_n, lam_k = lam0.copy(), lam0.copy()
-    step_n, pred_n = _lm_propose(H, g, r, R, idx, lam_n, 0.5, "numpy")
+    step_n, pred_n = _lm_propose(H, g, r, R, idx, lam_n, 0.5)
     step_k, pred_k = np.empty((idx.size, g.shape[1])), np.empty(idx.size)
     ok = lm_propose(H, g, r, R, idx, lam_k, LM_DAMPING["floor"], 0.5, LM_ACTIVE_SET_ITER, step_k, pred_k)
     assert ok.all()
@@ -191,9 +195,9 @@ def test_lm_batched_falls_back_where_the_step_system_is_not_positive_definite(pa
 
     real, fallbacks = fit_mod._lm_propose, []
 
-    def spy(H, g, r, R, idx, lam, max_step, method):
-        fallbacks.append((method, len(idx)))
-        return real(H, g, r, R, idx, lam, max_step, method)
+    def spy(H, g, r, R, idx, lam, max_step):
+        fallbacks.append(len(idx))
+        return real(H, g, r, R, idx, lam, max_step)
 
     monkeypatch.setattr(fit_mod, "_lm_propose", spy)
 
@@ -216,4 +220,4 @@ def test_lm_batched_falls_back_where_the_step_system_is_not_positive_definite(pa
     u0 = pm.random(np.random.default_rng(2), 3)
     tr = lm_batched(Indefinite(), u0, max_iter=3)
     assert len(calls) > 1 and np.all(np.isfinite(tr.merit))
-    assert fallbacks and all(m == "numpy" and k == 1 for m, k in fallbacks)   # row 0 alone, by numpy
+    assert fallbacks and all(k == 1 for k in fallbacks)   # row 0 alone, by the numpy proposal

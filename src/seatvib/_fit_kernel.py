@@ -166,8 +166,11 @@ def data_terms(theta, Jm, dkc, w, y, use, log_scale, q_out, ia, ib, seat_link,
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
 def _ssn_row(A, g, r, R, n_sets, x, M, L, b, y, act):  # pragma: no cover - compiled
-    """One row of :func:`lm_steps`: A (U, U) damped Hessian model, g (U,), r (Q,), R (Q, U);
-    writes the step to x. False if a system was not positive definite."""
+    """One constrained LM step (``seatvib.fit._lm_steps`` for one row, by Cholesky): minimise
+    g du + du^T A du / 2 plus the linearised hinges sum_q max(0, r_q + R_q du)^2 by semi-smooth
+    Newton on the active set (start: r > 0; at most ``n_sets`` active sets). A (U, U) the damped
+    Hessian model, g (U,), r (Q,) the penalty residuals, R (Q, U) their derivatives; writes the
+    step to x. False if a system was not positive definite."""
     U = g.shape[0]
     Q = r.shape[0]
     for q in range(Q):
@@ -222,37 +225,11 @@ def _ssn_row(A, g, r, R, n_sets, x, M, L, b, y, act):  # pragma: no cover - comp
 
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
-def lm_steps(A, g, r, R, n_sets, step):  # pragma: no cover - compiled
-    """Constrained LM steps, one row at a time: minimise g du + du^T A du / 2 plus the
-    linearised hinges sum_q max(0, r_q + R_q du)^2 by semi-smooth Newton on the active set.
-
-    A (S, U, U) the damped Hessian model (positive definite), g (S, U), r (S, Q) the penalty
-    residuals, R (S, Q, U) their derivatives; at most ``n_sets`` active sets per row (start:
-    r > 0). Each system is solved by Cholesky. Writes ``step`` (S, U); returns a flag per row,
-    False where a system was not positive definite (the caller solves those rows otherwise).
-    The same as the numpy path of ``seatvib.fit._lm_steps`` (tested)."""
-    S, U = g.shape
-    Q = r.shape[1]
-    M = np.empty((U, U))
-    L = np.empty((U, U))
-    b = np.empty(U)
-    y = np.empty(U)
-    x = np.empty(U)
-    act = np.empty(Q, dtype=np.bool_)
-    ok = np.ones(S, dtype=np.bool_)
-    for s in range(S):
-        ok[s] = _ssn_row(A[s], g[s], r[s], R[s], n_sets, x, M, L, b, y, act)
-        for i in range(U):
-            step[s, i] = x[i]
-    return ok
-
-
-@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
 def lm_propose(H, g, r, R, idx, lam, floor, max_step, n_sets, step, pred):  # pragma: no cover - compiled
     """The constrained LM proposal of ``seatvib.fit.lm_batched`` for the live rows ``idx``.
 
     Per row s: Marquardt damping dd = max(diag H, floor mean(diag H)); the step of
-    :func:`lm_steps` with A = H + lam_s diag(dd), lam_s raised 4-fold (at least to 1e-8) while
+    :func:`_ssn_row` with A = H + lam_s diag(dd), lam_s raised 4-fold (at least to 1e-8) while
     the step leaves the trust radius max|du| <= max_step (at most 40 times); then the
     predicted reduction of the piecewise model, -(g du + du H du / 2) - sum_q (max(0, r_q +
     R_q du)^2 - max(0, r_q)^2). Writes step (k, U), pred (k,) and lam[idx] in place; returns

@@ -1208,7 +1208,7 @@ def _solve_steps(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.stack([-np.linalg.lstsq(a, v, rcond=None)[0] for a, v in zip(A, b)])
 
 
-def _lm_steps(g, A, r=None, R=None, method: str = "auto"):
+def _lm_steps(g, A, r=None, R=None):
     """LM steps for rows of the damped model: minimise g du + du^T A du / 2 (A = H + damping)
     plus, with penalty residuals r (S, Q) and their derivatives R (S, Q, U), the hinges
     sum_q max(0, r_q + R_q du)^2, each linearised (not only those active at du = 0).
@@ -1218,21 +1218,11 @@ def _lm_steps(g, A, r=None, R=None, method: str = "auto"):
     which are active at the step; repeat until it settles, at most ``LM_ACTIVE_SET_ITER``
     times). A step from inside a limit thus stops where the hinge it crosses balances the data
     part, instead of running past the limit and being rejected (which made LM crawl along an
-    active constraint). ``method``: the compiled kernel (``_fit_kernel.lm_steps``, Cholesky;
-    'auto' or 'kernel') or numpy ('numpy').
+    active constraint). Numpy; the compiled LM proposal (``_fit_kernel.lm_propose``) does the
+    same per row with Cholesky.
     """
     if r is None or r.shape[1] == 0:
         return _solve_steps(A, g)
-    kern = _kernel_for(method)
-    if kern is not None:
-        step = np.empty_like(g)
-        ok = kern.lm_steps(np.ascontiguousarray(A), np.ascontiguousarray(g), np.ascontiguousarray(r),
-                           np.ascontiguousarray(R), LM_ACTIVE_SET_ITER, step)
-        if ok.all():
-            return step
-        bad = np.flatnonzero(~ok)
-        step[bad] = _lm_steps(g[bad], A[bad], r[bad], R[bad], method="numpy")
-        return step
     act = r > 0
     step = np.zeros_like(g)
     todo = np.arange(len(g))
@@ -1250,7 +1240,7 @@ def _lm_steps(g, A, r=None, R=None, method: str = "auto"):
     return step
 
 
-def _lm_propose(H, g, r, R, idx, lam, max_step, method):
+def _lm_propose(H, g, r, R, idx, lam, max_step):
     """LM steps of the live rows ``idx`` and their predicted reductions (numpy; the compiled
     twin is ``_fit_kernel.lm_propose``). Updates lam[idx] in place. ``r``, ``R``: the penalty
     residuals of a split merit (or None)."""
@@ -1269,7 +1259,7 @@ def _lm_propose(H, g, r, R, idx, lam, max_step, method):
     todo = np.arange(idx.size)
     for _ in range(40):
         A = Hl[todo] + (lam_i[todo, None] * dd[todo])[:, :, None] * eye
-        st_ = _lm_steps(gl[todo], A, *((rl[todo], Rl[todo]) if rl is not None else ()), method=method)
+        st_ = _lm_steps(gl[todo], A, *((rl[todo], Rl[todo]) if rl is not None else ()))
         step[todo] = st_
         too_big = np.max(np.abs(st_), axis=1) > max_step
         if not too_big.any():
@@ -1328,9 +1318,9 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
             if not good.all():   # a system not positive definite: those rows by numpy (lstsq)
                 bad = np.flatnonzero(~good)
                 lam[idx[bad]] = lam0[bad]
-                step[bad], pred[bad] = _lm_propose(H, g, r, R, idx[bad], lam, max_step, "numpy")
+                step[bad], pred[bad] = _lm_propose(H, g, r, R, idx[bad], lam, max_step)
         else:
-            step, pred = _lm_propose(H, g, r, R, idx, lam, max_step, method)
+            step, pred = _lm_propose(H, g, r, R, idx, lam, max_step)
         ut = u[idx] + step
         ft, gt, Ht, rt, Rt = evaluate(ut)
         ft = np.where(np.isfinite(ft), ft, np.inf)
