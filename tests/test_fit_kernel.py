@@ -51,6 +51,15 @@ def test_kernel_gradient_is_the_derivative_of_J(paper_model, boileau, population
             assert got[i][1][0, a] == pytest.approx((Jp[i] - Jm[i]) / (2 * h), rel=1e-5, abs=1e-9 * abs(Jp[i]))
 
 
+def _roots_sorted(c, dc, L):
+    """The root block of constraint values (after the L static ones) in the order of c: the two
+    eigenvalue routines (compiled QR, LAPACK) list the same roots in different orders."""
+    order = np.argsort(c[:, L:], axis=1, kind="stable")
+    c = np.concatenate([c[:, :L], np.take_along_axis(c[:, L:], order, axis=1)], axis=1)
+    dc = np.concatenate([dc[:, :L], np.take_along_axis(dc[:, L:], order[..., None], axis=1)], axis=1)
+    return c, dc
+
+
 PHYSICAL = {"max_static_deflection_m": 0.05, "band_max_hz": 20.0, "min_damping_ratio_above_band": 0.2,
             "min_damping_ratio_in_band": 0.2}
 
@@ -65,15 +74,18 @@ def test_violation_kernels_equal_numpy_violations(paper_model, population, all_j
     theta, _ = population
     pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
     for margin in (0.0, 1e-3):
-        c_n, d_n = pc.violations(paper_model, theta, jac=True, margin=margin, method="numpy", all_jac=all_jac)
-        c_k, d_k = pc.violations(paper_model, theta, jac=True, margin=margin, method="kernel", all_jac=all_jac)
         L = paper_model.n_links
+        c_n, d_n = _roots_sorted(*pc.violations(paper_model, theta, jac=True, margin=margin, method="numpy",
+                                                all_jac=all_jac), L)
+        c_k, d_k = _roots_sorted(*pc.violations(paper_model, theta, jac=True, margin=margin, method="kernel",
+                                                all_jac=all_jac), L)
         assert np.any(c_n[:, :L] > 0) and np.any(c_n[:, :L] < -0.5)
         assert np.sum(np.abs(d_n[:, L:]).max(axis=2) > 0) > 20      # many roots with derivatives
         np.testing.assert_allclose(c_k, c_n, rtol=1e-10, atol=1e-12)
         sc = np.max(np.abs(d_n), axis=(1, 2), keepdims=True)
         assert np.all(np.abs(d_k - d_n) <= 1e-9 * sc)
-        np.testing.assert_allclose(c_k, pc.violations(paper_model, theta, margin=margin), rtol=1e-10, atol=1e-12)
+        c_plain = pc.violations(paper_model, theta, margin=margin)
+        np.testing.assert_allclose(c_k, _roots_sorted(c_plain, c_plain[..., None], L)[0], rtol=1e-10, atol=1e-12)
 
 
 @pytest.mark.parametrize("kind", ["J2", "eq15", "loglik"])
@@ -94,6 +106,10 @@ def test_constrained_merit_kernel_equals_numpy(paper_model, boileau, kind):
     assert np.mean(np.any(pc.violations(paper_model, th) > 0, axis=1)) > 0.5
     got_lm = _Merit(pm, _Residuals(paper_model, boileau, scale), kind, constraints=pc, method="kernel", **kw).local_model(u)
     ref_lm = _Merit(pm, _Residuals(paper_model, boileau, scale), kind, constraints=pc, method="numpy", **kw).local_model(u)
+    L = paper_model.n_links
+    got_lm = got_lm[:3] + _roots_sorted(*got_lm[3:], L)
+    ref_lm = ref_lm[:3] + _roots_sorted(*ref_lm[3:], L)
+    assert got_lm[3].shape == (30, L + 2 * paper_model.n_dof) and got_lm[4].shape == (30, got_lm[3].shape[1], pm.U)
     for a, b in zip(ref + ref_lm, got + got_lm):
         sc = np.max(np.abs(a), axis=tuple(range(1, a.ndim)), keepdims=True) if a.ndim > 1 else np.abs(a)
         assert np.all(np.abs(a - b) <= 1e-9 * sc), np.max(np.abs(a - b) / sc)
@@ -221,3 +237,111 @@ def test_lm_batched_falls_back_where_the_step_system_is_not_positive_definite(pa
     tr = lm_batched(Indefinite(), u0, max_iter=3)
     assert len(calls) > 1 and np.all(np.isfinite(tr.merit))
     assert fallbacks and all(k == 1 for k in fallbacks)   # row 0 alone, by the numpy proposal
+
+
+@pytest.mark.parametrize("cfg", [{"max_static_deflection_m": None},
+                                 {"min_damping_ratio_above_band": None, "min_damping_ratio_in_band": 0.3},
+                                 {"min_damping_ratio_above_band": 0.25, "min_damping_ratio_in_band": None},
+                                 {"min_damping_ratio_above_band": None, "min_damping_ratio_in_band": None}])
+def test_compiled_constraint_model_equals_numpy_for_every_set_of_rules(paper_model, boileau, cfg):
+    """The fused constraint pass of the LM's local model with rules switched off one by one."""
+    from seatvib.fit import PhysicalConstraints, _Merit
+
+    pc = PhysicalConstraints.from_config({**PHYSICAL, **cfg}, 60.98)
+    pm = ParamMap(paper_model, Bounds.from_config(paper_model, BOUNDS), 60.98)
+    u = pm.random(np.random.default_rng(8), 25)
+    L = paper_model.n_links if pc.max_static_deflection_m is not None else 0
+    out = []
+    for method in ("kernel", "numpy"):
+        f, g, H, r, R = _Merit(pm, _Residuals(paper_model, boileau, "abs"), "J3", constraints=pc,
+                               method=method).local_model(u)
+        out.append((f, g, H) + _roots_sorted(r, R, L))
+    n_q = L + (0 if pc.min_damping_ratio_above_band is None and pc.min_damping_ratio_in_band is None
+               else 2 * paper_model.n_dof)
+    assert out[0][3].shape == (25, n_q)
+    for a, b in zip(*out):
+        sc = np.max(np.abs(a), axis=tuple(range(1, a.ndim)), keepdims=True) if a.ndim > 1 else np.abs(a)
+        sc = np.where(sc > 0, sc, 1.0)
+        assert np.all(np.abs(a - b) <= 1e-9 * sc), np.max(np.abs(a - b) / sc)
+
+
+def test_bodies_without_converged_roots_take_the_numpy_constraints(paper_model, boileau, monkeypatch):
+    from seatvib import _fit_kernel
+    from seatvib.fit import PhysicalConstraints, _Merit
+
+    real = _fit_kernel.constraint_model
+
+    def flaky(*args):
+        real(*args)
+        r, R, gpen, fpen, ok = args[-5:]
+        ok[1::2] = False
+        r[1::2] = R[1::2] = gpen[1::2] = fpen[1::2] = np.nan
+
+    pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
+    pm = ParamMap(paper_model, Bounds.from_config(paper_model, BOUNDS), 60.98)
+    u = pm.random(np.random.default_rng(9), 10)
+    ref = _Merit(pm, _Residuals(paper_model, boileau, "abs"), "J2", constraints=pc, method="numpy").local_model(u)
+    monkeypatch.setattr(_fit_kernel, "constraint_model", flaky)
+    got = _Merit(pm, _Residuals(paper_model, boileau, "abs"), "J2", constraints=pc, method="kernel").local_model(u)
+    for a, b in zip(ref, got):
+        assert np.all(np.isfinite(b))
+        # numpy's constraints (the same root order as the reference; the data part is compiled)
+        sc = np.max(np.abs(a[1::2]), axis=tuple(range(1, a.ndim)), keepdims=True) if a.ndim > 1 else np.abs(a[1::2])
+        assert np.all(np.abs(a[1::2] - b[1::2]) <= 1e-9 * np.where(sc > 0, sc, 1.0))
+
+
+@pytest.mark.parametrize("scale", ["abs", "log"])
+@pytest.mark.parametrize("keys", [None, ["stht"], ["dpmi", "apm"]])
+def test_value_kernel_equals_numpy_and_the_terms(paper_model, boileau, population, scale, keys):
+    """J alone (the ensemble's likelihood): compiled against numpy, and equal to the J of the
+    kernel with derivatives."""
+    theta, Jt = population
+    res = _Residuals(paper_model, boileau, scale)
+    got = res.values(theta, keys=keys, method="kernel")
+    ref = res.values(theta, keys=keys, method="numpy")
+    full = res.terms(theta, Jt, keys=keys, method="kernel")
+    assert sorted(got) == sorted(ref) == sorted(full) and len(got) == (3 if keys is None else len(keys))
+    for i in got:
+        np.testing.assert_allclose(got[i], ref[i], rtol=1e-10)
+        np.testing.assert_allclose(got[i], full[i][0], rtol=1e-12)
+
+
+@pytest.mark.parametrize("cfg", [{}, {"max_static_deflection_m": None}, {"min_damping_ratio_in_band": None},
+                                 {"min_damping_ratio_above_band": None, "min_damping_ratio_in_band": None}])
+def test_physical_check_kernel_equals_numpy(paper_model, population, cfg):
+    """is_physical compiled against numpy, on bodies that fail every rule and bodies that pass."""
+    from seatvib.fit import PhysicalConstraints, is_physical
+
+    pc = PhysicalConstraints.from_config({**PHYSICAL, "max_static_deflection_m": 0.2, **cfg}, 60.98)
+    theta, _ = population
+    stiff = theta.copy()
+    stiff[:, 6:13] = np.maximum(stiff[:, 6:13], 3e4)     # links stiff enough for the deflection limit
+    damped = stiff.copy()
+    damped[:, 13:] = np.maximum(damped[:, 13:], 2e3)     # and well damped
+    th = np.vstack([theta, stiff, damped])
+    got = is_physical(paper_model, th, pc, method="kernel")
+    ref = is_physical(paper_model, th, pc, method="numpy")
+    np.testing.assert_array_equal(got, ref)
+    assert 0 < got.sum() < len(th) or (pc.max_static_deflection_m is None and pc.min_damping_ratio_in_band is None
+                                       and pc.min_damping_ratio_above_band is None)
+
+
+def test_physical_check_of_unconverged_roots_goes_to_numpy(paper_model, population, monkeypatch):
+    from seatvib import _fit_kernel
+    from seatvib.fit import PhysicalConstraints, is_physical
+
+    real = _fit_kernel.physical_ok
+
+    def flaky(*args):
+        real(*args)
+        ok, conv = args[-2:]
+        conv[::2] = False
+        ok[::2] = ~ok[::2]        # undefined where not converged: make it wrong
+
+    pc = PhysicalConstraints.from_config({**PHYSICAL, "max_static_deflection_m": None}, 60.98)
+    theta, _ = population
+    th = np.vstack([theta, theta * np.r_[np.ones(6), np.ones(7), 30 * np.ones(7)]])
+    ref = is_physical(paper_model, th, pc, method="numpy")
+    assert 0 < ref.sum() < len(th)
+    monkeypatch.setattr(_fit_kernel, "physical_ok", flaky)
+    np.testing.assert_array_equal(is_physical(paper_model, th, pc, method="kernel"), ref)

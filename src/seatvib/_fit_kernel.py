@@ -28,6 +28,99 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from ._eig_kernel import state_eigvals
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy", inline="always")
+def _frf_solve(theta, s, wf, ia, ib, seat_link, q_out, A, X, rhs, kap, Tf, Wf):  # pragma: no cover - compiled
+    """One body (row s of theta) at one frequency wf (rad/s): assemble A = K - w^2 M + jw C and
+    the seat forcing r, solve A T = r and A W = e_q (columns 0 and 1 of X); Tf, Wf = [seat,
+    masses] of T (seat 1) and W (seat 0). Returns the seat force F = sum_i r_i (1 - T_i)."""
+    n = A.shape[0]
+    L = ia.size
+    w2 = wf * wf
+    jw = 1j * wf
+    # ---- assembly: A = sum_l kappa_l D_l^T D_l - w^2 M, r_i = sum over seat links at i
+    for i in range(n):
+        rhs[i] = 0.0
+        for j in range(n):
+            A[i, j] = 0.0
+        A[i, i] = -w2 * theta[s, i]
+    for l in range(L):
+        kap[l] = theta[s, n + l] + jw * theta[s, n + L + l]
+        a_ = ia[l] - 1
+        b_ = ib[l] - 1
+        if a_ >= 0:
+            A[a_, a_] += kap[l]
+        if b_ >= 0:
+            A[b_, b_] += kap[l]
+        if a_ >= 0 and b_ >= 0:
+            A[a_, b_] -= kap[l]
+            A[b_, a_] -= kap[l]
+        if seat_link[l]:
+            rhs[a_ if a_ >= 0 else b_] += kap[l]
+    # ---- two right-hand sides: the forcing and the adjoint of the STHT output
+    for i in range(n):
+        X[i, 0] = rhs[i]
+        X[i, 1] = 0.0
+    X[q_out, 1] = 1.0
+    for c in range(n - 1):
+        piv = A[c, c]
+        for i in range(c + 1, n):
+            li = A[i, c] / piv
+            if li != 0.0:
+                for j in range(c + 1, n):
+                    A[i, j] -= li * A[c, j]
+                X[i, 0] -= li * X[c, 0]
+                X[i, 1] -= li * X[c, 1]
+    for i in range(n - 1, -1, -1):
+        s0 = X[i, 0]
+        s1 = X[i, 1]
+        for j in range(i + 1, n):
+            s0 -= A[i, j] * X[j, 0]
+            s1 -= A[i, j] * X[j, 1]
+        X[i, 0] = s0 / A[i, i]
+        X[i, 1] = s1 / A[i, i]
+    Tf[0] = 1.0
+    Wf[0] = 0.0
+    force = 0.0 + 0.0j
+    for i in range(n):
+        Tf[i + 1] = X[i, 0]
+        Wf[i + 1] = X[i, 1]
+        force += rhs[i] * (1.0 - X[i, 0])
+    return force
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def data_values(theta, w, y, use, log_scale, q_out, ia, ib, seat_link, J):  # pragma: no cover - compiled
+    """J (S, 3) only: the sums of squared residuals of :func:`data_terms` without their
+    derivatives (the adjoint right-hand side is solved too but not used; it costs little)."""
+    S, P = theta.shape
+    L = ia.size
+    n = P - 2 * L
+    F = w.size
+    A = np.empty((n, n), dtype=np.complex128)
+    X = np.empty((n, 2), dtype=np.complex128)
+    Tf = np.empty(n + 1, dtype=np.complex128)
+    Wf = np.empty(n + 1, dtype=np.complex128)
+    kap = np.empty(L, dtype=np.complex128)
+    rhs = np.empty(n, dtype=np.complex128)
+    for s in range(S):
+        for k in range(3):
+            J[s, k] = 0.0
+        for f in range(F):
+            wf = w[f]
+            force = _frf_solve(theta, s, wf, ia, ib, seat_link, q_out, A, X, rhs, kap, Tf, Wf)
+            for k in range(3):
+                if not use[k]:
+                    continue
+                if k == 0:
+                    v = abs(X[q_out, 0])
+                else:
+                    v = abs(force) / (wf if k == 1 else wf * wf)
+                r = np.log(v / y[k, f]) if log_scale else v - y[k, f]
+                J[s, k] += r * r
+
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
 def data_terms(theta, Jm, dkc, w, y, use, log_scale, q_out, ia, ib, seat_link,
@@ -62,54 +155,7 @@ def data_terms(theta, Jm, dkc, w, y, use, log_scale, q_out, ia, ib, seat_link,
             wf = w[f]
             w2 = wf * wf
             jw = 1j * wf
-            # ---- assembly: A = sum_l kappa_l D_l^T D_l - w^2 M, r_i = sum over seat links at i
-            for i in range(n):
-                rhs[i] = 0.0
-                for j in range(n):
-                    A[i, j] = 0.0
-                A[i, i] = -w2 * theta[s, i]
-            for l in range(L):
-                kap[l] = theta[s, n + l] + jw * theta[s, n + L + l]
-                a_ = ia[l] - 1
-                b_ = ib[l] - 1
-                if a_ >= 0:
-                    A[a_, a_] += kap[l]
-                if b_ >= 0:
-                    A[b_, b_] += kap[l]
-                if a_ >= 0 and b_ >= 0:
-                    A[a_, b_] -= kap[l]
-                    A[b_, a_] -= kap[l]
-                if seat_link[l]:
-                    rhs[a_ if a_ >= 0 else b_] += kap[l]
-            # ---- two right-hand sides: the forcing and the adjoint of the STHT output
-            for i in range(n):
-                X[i, 0] = rhs[i]
-                X[i, 1] = 0.0
-            X[q_out, 1] = 1.0
-            for c in range(n - 1):
-                piv = A[c, c]
-                for i in range(c + 1, n):
-                    li = A[i, c] / piv
-                    if li != 0.0:
-                        for j in range(c + 1, n):
-                            A[i, j] -= li * A[c, j]
-                        X[i, 0] -= li * X[c, 0]
-                        X[i, 1] -= li * X[c, 1]
-            for i in range(n - 1, -1, -1):
-                s0 = X[i, 0]
-                s1 = X[i, 1]
-                for j in range(i + 1, n):
-                    s0 -= A[i, j] * X[j, 0]
-                    s1 -= A[i, j] * X[j, 1]
-                X[i, 0] = s0 / A[i, i]
-                X[i, 1] = s1 / A[i, i]
-            Tf[0] = 1.0
-            Wf[0] = 0.0
-            force = 0.0 + 0.0j
-            for i in range(n):
-                Tf[i + 1] = X[i, 0]
-                Wf[i + 1] = X[i, 1]
-                force += rhs[i] * (1.0 - X[i, 0])
+            force = _frf_solve(theta, s, wf, ia, ib, seat_link, q_out, A, X, rhs, kap, Tf, Wf)
             Tq = X[q_out, 0]
             for i in range(n):
                 dT[i] = w2 * X[i, 0] * X[i, 1]
@@ -369,6 +415,53 @@ def damping_terms(lam, body, M, C, K, D, dzeta):  # pragma: no cover - compiled
 
 
 @nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def _static_ext(theta, s, D, g, K, R, Ki, DK, ext):  # pragma: no cover - compiled
+    """Body s on a rigid seat under g: K = D^T diag(k) D, its inverse Ki (Cholesky: K is positive
+    definite), DK = D Ki and the link extensions ext = D z, z = -g Ki m."""
+    L, n = D.shape
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for l in range(L):
+                acc += D[l, i] * theta[s, n + l] * D[l, j]
+            K[i, j] = acc
+    # Cholesky K = R^T R (R upper), then K^-1 column by column
+    for i in range(n):
+        for j in range(i, n):
+            acc = K[i, j]
+            for k in range(i):
+                acc -= R[k, i] * R[k, j]
+            if j == i:
+                R[i, i] = np.sqrt(acc)
+            else:
+                R[i, j] = acc / R[i, i]
+        for j in range(i):
+            R[i, j] = 0.0
+    for col in range(n):
+        y = np.zeros(n)
+        for i in range(n):       # R^T y = e_col
+            acc = 1.0 if i == col else 0.0
+            for k in range(i):
+                acc -= R[k, i] * y[k]
+            y[i] = acc / R[i, i]
+        for i in range(n - 1, -1, -1):   # R x = y
+            acc = y[i]
+            for k in range(i + 1, n):
+                acc -= R[i, k] * Ki[k, col]
+            Ki[i, col] = acc / R[i, i]
+    for l in range(L):
+        for j in range(n):
+            acc = 0.0
+            for i in range(n):
+                acc += D[l, i] * Ki[i, j]
+            DK[l, j] = acc
+        acc = 0.0
+        for j in range(n):
+            acc += DK[l, j] * theta[s, j]
+        ext[l] = -g * acc
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
 def static_terms(theta, D, g, limit, margin, c, dc):  # pragma: no cover - compiled
     """Static-deflection constraints and their derivatives, the body on a rigid seat under g.
 
@@ -386,46 +479,7 @@ def static_terms(theta, D, g, limit, margin, c, dc):  # pragma: no cover - compi
     DK = np.empty((L, n))
     ext = np.empty(L)
     for s in range(S):
-        for i in range(n):
-            for j in range(n):
-                acc = 0.0
-                for l in range(L):
-                    acc += D[l, i] * theta[s, n + l] * D[l, j]
-                K[i, j] = acc
-        # Cholesky K = R^T R (R upper), then K^-1 column by column
-        for i in range(n):
-            for j in range(i, n):
-                acc = K[i, j]
-                for k in range(i):
-                    acc -= R[k, i] * R[k, j]
-                if j == i:
-                    R[i, i] = np.sqrt(acc)
-                else:
-                    R[i, j] = acc / R[i, i]
-            for j in range(i):
-                R[i, j] = 0.0
-        for col in range(n):
-            y = np.zeros(n)
-            for i in range(n):       # R^T y = e_col
-                acc = 1.0 if i == col else 0.0
-                for k in range(i):
-                    acc -= R[k, i] * y[k]
-                y[i] = acc / R[i, i]
-            for i in range(n - 1, -1, -1):   # R x = y
-                acc = y[i]
-                for k in range(i + 1, n):
-                    acc -= R[i, k] * Ki[k, col]
-                Ki[i, col] = acc / R[i, i]
-        for l in range(L):
-            for j in range(n):
-                acc = 0.0
-                for i in range(n):
-                    acc += D[l, i] * Ki[i, j]
-                DK[l, j] = acc
-            acc = 0.0
-            for j in range(n):
-                acc += DK[l, j] * theta[s, j]
-            ext[l] = -g * acc
+        _static_ext(theta, s, D, g, K, R, Ki, DK, ext)
         for l in range(L):
             sg = 1.0 if ext[l] > 0 else (-1.0 if ext[l] < 0 else 0.0)
             c[s, l] = abs(ext[l]) / limit - 1.0 + margin
@@ -480,6 +534,170 @@ def mass_map(s, total, m_lo, m_hi, rest_lo, rest_hi, theta, jac):  # pragma: no 
         theta[r, n - 1] = R
         for k in range(U):
             jac[r, n - 1, k] = dR[k]
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def _body_matrices(theta, s, D, m1, M1, C1, K1):  # pragma: no cover - compiled
+    """Body s as one-body batches: masses m1 (1, n), M1 (1, n, n) (its diagonal; the rest must be
+    zero), C1 and K1 = D^T diag(c or k) D (1, n, n)."""
+    L, n = D.shape
+    for i in range(n):
+        m1[0, i] = theta[s, i]
+        M1[0, i, i] = theta[s, i]
+        for j in range(n):
+            kk = 0.0
+            cv = 0.0
+            for l in range(L):
+                kk += D[l, i] * theta[s, n + l] * D[l, j]
+                cv += D[l, i] * theta[s, n + L + l] * D[l, j]
+            K1[0, i, j] = kk
+            C1[0, i, j] = cv
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def physical_ok(theta, D, g, limit, band_hz, za, zb, ok, conv):  # pragma: no cover - compiled
+    """Which bodies meet the physical rules exactly (``seatvib.fit.is_physical`` without the mass
+    ranges): ok (S,) True where every link's static deflection |ext| <= ``limit`` (``limit`` <= 0:
+    not checked) and every oscillatory root meets its damping rule (zeta >= ``za`` above
+    ``band_hz``, >= ``zb`` at or below it; NaN: no rule). The roots only of bodies that pass the
+    static check. conv (S,) False where the roots did not converge (ok is then undefined)."""
+    S, P = theta.shape
+    L, n = D.shape
+    K = np.empty((n, n))
+    Rc = np.empty((n, n))
+    Ki = np.empty((n, n))
+    DK = np.empty((L, n))
+    ext = np.empty(L)
+    m1 = np.empty((1, n))
+    M1 = np.zeros((1, n, n))
+    C1 = np.empty((1, n, n))
+    K1 = np.empty((1, n, n))
+    lam1 = np.empty((1, 2 * n), dtype=np.complex128)
+    ok1 = np.empty(1, dtype=np.bool_)
+    roots = not (np.isnan(za) and np.isnan(zb))
+    two_pi = 2.0 * np.pi
+    for s in range(S):
+        conv[s] = True
+        good = True
+        if limit > 0:
+            _static_ext(theta, s, D, g, K, Rc, Ki, DK, ext)
+            for l in range(L):
+                if not abs(ext[l]) <= limit:
+                    good = False
+        if good and roots:
+            _body_matrices(theta, s, D, m1, M1, C1, K1)
+            state_eigvals(m1, C1, K1, lam1, ok1)
+            if not ok1[0]:
+                conv[s] = False
+            for q in range(2 * n):
+                lm = lam1[0, q]
+                a = abs(lm)
+                if not abs(lm.imag) > 1e-9 * a:
+                    continue
+                zm = za if a / two_pi > band_hz else zb
+                if -lm.real / a < zm:     # False for a NaN rule
+                    good = False
+        ok[s] = good
+
+
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def constraint_model(theta, Jm, dkc, ds, D, g, limit, margin, band_hz, za, zb, w_pen,
+                     r, R, gpen, fpen, ok):  # pragma: no cover - compiled
+    """The penalty residuals of the physical rules and their derivatives in u, in one pass.
+
+    What ``seatvib.fit._Merit.local_model`` needs of ``PhysicalConstraints.violations``
+    (``jac=True, all_jac=True``) mapped through ``ParamMap.full``: per body the static
+    deflections (:func:`static_terms`; ``limit`` <= 0: none), the roots of the first-order form
+    (:func:`seatvib._eig_kernel.state_eigvals`), the damping rule of every root (``za`` above
+    ``band_hz``, ``zb`` at or below it; NaN: no rule; both NaN: no roots listed) and the
+    derivatives of the ruled roots (:func:`damping_terms`), then the chain rule to s (``Jm``,
+    ``dkc`` as in :func:`data_terms`) and u (``ds``).
+
+    Writes r (S, Q) = w c, R (S, Q, U) = w dc/du, gpen (S, U) = 2 sum_q max(r_q, 0) w dc_q/ds (the
+    penalty's gradient in s, for the curvature of s(u)) and fpen (S,) = sum_q max(r_q, 0)^2;
+    ok (S,) False where the roots did not converge (r, R of that body are then undefined)."""
+    S, P = theta.shape
+    L, n = D.shape
+    U = R.shape[2]
+    static = limit > 0
+    roots = not (np.isnan(za) and np.isnan(zb))
+    Ls = L if static else 0
+    N2 = 2 * n
+    c1 = np.empty((1, L))
+    dc1 = np.empty((1, L, P))
+    m1 = np.empty((1, n))
+    C1 = np.empty((1, n, n))
+    K1 = np.empty((1, n, n))
+    M1 = np.zeros((1, n, n))
+    lam1 = np.empty((1, N2), dtype=np.complex128)
+    ok1 = np.empty(1, dtype=np.bool_)
+    lam_r = np.empty(N2, dtype=np.complex128)
+    body = np.zeros(N2, dtype=np.int64)
+    dz = np.empty((N2, P))
+    dc = np.empty((Ls + N2, P))
+    cc = np.empty(Ls + N2)
+    zmin_r = np.empty(N2)
+    ruled_q = np.empty(N2, dtype=np.int64)
+    two_pi = 2.0 * np.pi
+    for s in range(S):
+        Q = 0
+        if static:
+            static_terms(theta[s:s + 1], D, g, limit, margin, c1, dc1)
+            for l in range(L):
+                cc[l] = c1[0, l]
+                for p in range(P):
+                    dc[l, p] = dc1[0, l, p]
+            Q = L
+        ok[s] = True
+        if roots:
+            _body_matrices(theta, s, D, m1, M1, C1, K1)
+            state_eigvals(m1, C1, K1, lam1, ok1)
+            if not ok1[0]:
+                ok[s] = False
+                continue
+            k = 0
+            for q in range(N2):
+                lm = lam1[0, q]
+                a = abs(lm)
+                osc = abs(lm.imag) > 1e-9 * a
+                above = a / two_pi > band_hz
+                zm = za if above else zb
+                for p in range(P):
+                    dc[Q + q, p] = 0.0
+                if osc and not np.isnan(zm):
+                    zeta = -lm.real / a
+                    cc[Q + q] = (zm - zeta) / zm + margin
+                    lam_r[k] = lm
+                    zmin_r[k] = zm
+                    ruled_q[k] = Q + q
+                    k += 1
+                else:
+                    cc[Q + q] = -1.0
+            if k > 0:
+                damping_terms(lam_r[:k], body[:k], M1, C1, K1, D, dz[:k])
+                for t in range(k):
+                    for p in range(P):
+                        dc[ruled_q[t], p] = -dz[t, p] / zmin_r[t]
+            Q += N2
+        fp = 0.0
+        for a in range(U):
+            gpen[s, a] = 0.0
+        for q in range(Q):
+            rq = w_pen * cc[q]
+            r[s, q] = rq
+            rp = rq if rq > 0 else 0.0
+            fp += rp * rp
+            for a in range(n - 1):
+                acc = 0.0
+                for i in range(n):
+                    acc += dc[q, i] * Jm[s, i, a]
+                R[s, q, a] = w_pen * acc * ds[s, a]
+                gpen[s, a] += 2.0 * rp * w_pen * acc
+            for l in range(2 * L):
+                v = w_pen * dc[q, n + l] * dkc[s, l]
+                R[s, q, n - 1 + l] = v * ds[s, n - 1 + l]
+                gpen[s, n - 1 + l] += 2.0 * rp * v
+        fpen[s] = fp
 
 
 def link_tables(links, n: int):

@@ -811,7 +811,8 @@ class PhysicalConstraints:
         root above the band (-1 for roots at or below it). Mass ranges are bounds, not listed.
         ``method``: with ``jac``, the static deflections with their derivatives and the
         derivatives of the damping ratios by the compiled kernel (``'kernel'``; ``'auto'``: when
-        numba is installed) or by numpy (``'numpy'``).
+        numba is installed) or by numpy (``'numpy'``); the roots by the compiled eigenvalues of
+        :func:`seatvib.frf.eigen` unless ``'numpy'``.
         """
         theta = np.atleast_2d(theta)
         S, P = theta.shape
@@ -854,7 +855,7 @@ class PhysicalConstraints:
 
             # eigenvalues of every body (no vectors); the eigenvectors the derivatives need, of
             # the active roots only (few), by inverse iteration (frf.root_vectors)
-            e = eigen(model, theta, vectors=False, sort=False)
+            e = eigen(model, theta, vectors=False, sort=False, method="numpy" if method == "numpy" else "auto")
             c, zmin, ruled = rule(e)
             if jac:
                 dc = np.zeros(c.shape + (P,))
@@ -927,30 +928,45 @@ def check_physical(model: LumpedModel, theta: np.ndarray, constraints: PhysicalC
 
 
 def is_physical(model: LumpedModel, theta: np.ndarray, constraints: PhysicalConstraints | None,
-                bounds: Bounds | None = None) -> np.ndarray:
-    """(S,) bool: every constraint met (strictly, no margin) and, if given, every bound."""
+                bounds: Bounds | None = None, method: str = "auto") -> np.ndarray:
+    """(S,) bool: every constraint met (strictly, no margin) and, if given, every bound.
+
+    ``method``: the static deflections and the roots in one compiled pass
+    (``_fit_kernel.physical_ok``; ``'auto'`` when numba is installed) or by numpy (``'numpy'``)."""
     theta = np.atleast_2d(theta)
     ok = np.ones(theta.shape[0], dtype=bool)
     if constraints is not None:
-        # cheap checks first; the eigenvalues (no vectors) only for what is left
-        if constraints.max_static_deflection_m is not None:
-            _, ext = model.static_deflection(theta, constraints.g)
-            ok &= np.all(np.abs(ext) <= constraints.max_static_deflection_m, axis=1)
         za, zb = constraints.min_damping_ratio_above_band, constraints.min_damping_ratio_in_band
-        idx = np.flatnonzero(ok)
-        if idx.size and (za is not None or zb is not None):
-            from .frf import eigen
+        kern = _kernel_for(method)
+        if kern is not None:
+            conv = np.empty(theta.shape[0], dtype=bool)
+            lim = constraints.max_static_deflection_m
+            kern.physical_ok(np.ascontiguousarray(theta, dtype=float),
+                             np.ascontiguousarray(model.incidence()[0], dtype=float), float(constraints.g),
+                             -1.0 if lim is None else float(lim), float(constraints.band_max_hz),
+                             np.nan if za is None else float(za), np.nan if zb is None else float(zb), ok, conv)
+            if not conv.all():   # roots the compiled QR did not converge on: those bodies by numpy
+                bad = np.flatnonzero(~conv)
+                ok[bad] = is_physical(model, theta[bad], replace(constraints, mass_ranges_kg=None), method="numpy")
+        else:
+            # cheap checks first; the eigenvalues (no vectors) only for what is left
+            if constraints.max_static_deflection_m is not None:
+                _, ext = model.static_deflection(theta, constraints.g)
+                ok &= np.all(np.abs(ext) <= constraints.max_static_deflection_m, axis=1)
+            idx = np.flatnonzero(ok)
+            if idx.size and (za is not None or zb is not None):
+                from .frf import eigen
 
-            lam = eigen(model, theta[idx], vectors=False).lam
-            osc = np.abs(lam.imag) > 1e-9 * np.abs(lam)
-            above = np.abs(lam) / (2 * np.pi) > constraints.band_max_hz
-            zeta = -lam.real / np.abs(lam)
-            bad = np.zeros(lam.shape, dtype=bool)
-            if za is not None:
-                bad |= osc & above & (zeta < za)
-            if zb is not None:
-                bad |= osc & ~above & (zeta < zb)
-            ok[idx] = ~bad.any(axis=1)
+                lam = eigen(model, theta[idx], vectors=False, method="numpy").lam
+                osc = np.abs(lam.imag) > 1e-9 * np.abs(lam)
+                above = np.abs(lam) / (2 * np.pi) > constraints.band_max_hz
+                zeta = -lam.real / np.abs(lam)
+                bad = np.zeros(lam.shape, dtype=bool)
+                if za is not None:
+                    bad |= osc & above & (zeta < za)
+                if zb is not None:
+                    bad |= osc & ~above & (zeta < zb)
+                ok[idx] = ~bad.any(axis=1)
         if constraints.mass_ranges_kg:
             for name, (lo, hi) in constraints.mass_ranges_kg.items():
                 v = theta[:, model.index(name)]
@@ -1019,13 +1035,7 @@ class _Residuals:
         idx = np.arange(2 * L)
         Jm = np.ascontiguousarray(Jt[:, :n, :n - 1])
         dkc = np.ascontiguousarray(Jt[:, n + idx, n - 1 + idx])
-        if self._tables is None:
-            y = np.ones((3, self.w.size))
-            for i, key in enumerate(RESPONSES):
-                if key in self.data.values:
-                    y[i] = self.data.values[key]
-            self._tables = (y,) + kern.link_tables(model.links, n)
-        y, ia, ib, seat = self._tables
+        y, ia, ib, seat = self._kernel_tables(kern)
         used = np.array([key in use for key in RESPONSES])
         Jo = np.empty((S, 3))
         Go = np.empty((S, 3, U))
@@ -1034,6 +1044,36 @@ class _Residuals:
                         ia, ib, seat, Jo, Go, Ho)
         F = self.w.size
         return {i: (Jo[:, i], Go[:, i], Ho[:, i], F) for i in range(3) if used[i]}
+
+    def _kernel_tables(self, kern):
+        """The data (3, F) (ones for a response not measured) and the link tables of the kernel."""
+        if self._tables is None:
+            y = np.ones((3, self.w.size))
+            for i, key in enumerate(RESPONSES):
+                if key in self.data.values:
+                    y[i] = self.data.values[key]
+            self._tables = (y,) + kern.link_tables(self.model.links, self.model.n_dof)
+        return self._tables
+
+    def values(self, theta: np.ndarray, keys=None, method: str = "auto") -> dict:
+        """{response index: J (S,)}: the sums of squared residuals alone (no derivatives), by the
+        compiled kernel (``'auto'`` when numba is installed, ``'kernel'``) or numpy (``'numpy'``)."""
+        use = self.keys if keys is None else [k for k in keys if k in self.keys]
+        theta = np.ascontiguousarray(np.atleast_2d(theta), dtype=float)
+        kern = _kernel_for(method)
+        if kern is None:
+            r = body_frf(self.model, theta, self.data.freq_hz).magnitudes()
+            out = {}
+            for i, key in enumerate(RESPONSES):
+                if key in use:
+                    v, y = r[key], self.data.values[key]
+                    out[i] = np.sum((np.log(v / y) if self.scale == "log" else v - y) ** 2, axis=1)
+            return out
+        y, ia, ib, seat = self._kernel_tables(kern)
+        used = np.array([key in use for key in RESPONSES])
+        J = np.empty((theta.shape[0], 3))
+        kern.data_values(theta, self.w, y, used, self.scale == "log", int(self.model.stht_output), ia, ib, seat, J)
+        return {i: J[:, i] for i in range(3) if used[i]}
 
     def __call__(self, theta: np.ndarray, jac: bool = True, keys=None):
         from .frf import body_frf_jacobian
@@ -1079,6 +1119,8 @@ class _Merit:
     J_star: np.ndarray | None = None
     constraints: PhysicalConstraints | None = None
     method: str = "auto"   # merit terms: 'kernel' (compiled), 'numpy', 'auto' (kernel if numba is there)
+    _ctables: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _nq: int = field(default=0, init=False, repr=False, compare=False)
 
     def objectives(self, theta: np.ndarray) -> np.ndarray:
         """(S, 3) J1, J2, J3 with the residual scale of this merit."""
@@ -1121,9 +1163,24 @@ class _Merit:
         """
         theta, Jt, ds, d2s = self.pmap.full(u)
         f, g, H = self._data_in_s(theta, Jt, u.shape)
+        kern = _kernel_for(self.method)
+        r = R = None
+        if kern is not None:
+            r, R, gpen, fpen, ok = self._constraints_kernel(kern, theta, Jt, ds)
+            if not ok.all():   # roots the compiled QR did not converge on: those bodies by numpy
+                bad = np.flatnonzero(~ok)
+                r[bad], R[bad], gpen[bad], fpen[bad] = self._constraints_numpy(theta[bad], Jt[bad], ds[bad], "numpy")
+        else:
+            r, R, gpen, fpen = self._constraints_numpy(theta, Jt, ds, self.method)
+        gu, Hu = self._to_u(g, H, g + gpen, ds, d2s)
+        return f + fpen, gu, Hu, r, R
+
+    def _constraints_numpy(self, theta, Jt, ds, method):
+        """r, R (in u), the penalty gradient in s and the penalty of :meth:`local_model`, from
+        :meth:`PhysicalConstraints.violations`."""
         cons = self.constraints
         model = self.pmap.model
-        c, dc = cons.violations(model, theta, jac=True, margin=cons.margin, all_jac=True, method=self.method)
+        c, dc = cons.violations(model, theta, jac=True, margin=cons.margin, all_jac=True, method=method)
         w = cons.penalty_weight
         n = model.n_dof
         # dtheta/ds is sparse: the masses depend on the first n - 1 coordinates, each link
@@ -1134,9 +1191,35 @@ class _Merit:
         R *= w
         r = w * c
         rp = np.maximum(r, 0.0)
-        f = f + np.sum(rp**2, axis=1)
-        gu, Hu = self._to_u(g, H, g + 2 * np.einsum("squ,sq->su", R, rp), ds, d2s)
-        return f, gu, Hu, r, R * ds[:, None, :]
+        return r, R * ds[:, None, :], 2 * np.einsum("squ,sq->su", R, rp), np.sum(rp**2, axis=1)
+
+    def _constraints_kernel(self, kern, theta, Jt, ds):
+        """The same as :meth:`_constraints_numpy` in one compiled pass (``_fit_kernel.constraint_model``)."""
+        cons = self.constraints
+        model = self.pmap.model
+        n, L = model.n_dof, model.n_links
+        S, U = ds.shape
+        if self._ctables is None:
+            nan = float("nan")
+            D = np.ascontiguousarray(model.incidence()[0], dtype=float)
+            za, zb = cons.min_damping_ratio_above_band, cons.min_damping_ratio_in_band
+            self._ctables = (D, float(cons.g), -1.0 if cons.max_static_deflection_m is None else
+                             float(cons.max_static_deflection_m), float(cons.margin), float(cons.band_max_hz),
+                             nan if za is None else float(za), nan if zb is None else float(zb),
+                             float(cons.penalty_weight))
+            self._nq = (0 if cons.max_static_deflection_m is None else L) + (0 if za is None and zb is None else 2 * n)
+        Q = self._nq
+        idx = np.arange(2 * L)
+        Jm = np.ascontiguousarray(Jt[:, :n, :n - 1])
+        dkc = np.ascontiguousarray(Jt[:, n + idx, n - 1 + idx])
+        r = np.empty((S, Q))
+        R = np.empty((S, Q, U))
+        gpen = np.empty((S, U))
+        fpen = np.empty(S)
+        ok = np.empty(S, dtype=bool)
+        kern.constraint_model(np.ascontiguousarray(theta, dtype=float), Jm, dkc, np.ascontiguousarray(ds),
+                              *self._ctables, r, R, gpen, fpen, ok)
+        return r, R, gpen, fpen, ok
 
     @staticmethod
     def _to_u(g, H, g_curv, ds, d2s):
@@ -1921,12 +2004,14 @@ class _Posterior:
     likelihood of log residuals with one unknown noise level per response, marginalised under a
     Jeffreys prior: ln L = -sum_j (n_j / 2) ln sum_f ln(model_jf / data_jf)^2."""
 
-    def __init__(self, model, data, bounds, total_mass, constraints, responses):
+    def __init__(self, model, data, bounds, total_mass, constraints, responses, method="auto"):
         self.model, self.data, self.bounds, self.total = model, data, bounds, float(total_mass)
         self.constraints = constraints
         self.keys = [k for k in responses if k in data.values]
         if not self.keys:
             raise ValueError(f"ensemble responses {responses} not in the data ({list(data.values)})")
+        self.method = method     # the likelihood by the compiled kernel ('auto') or numpy ('numpy')
+        self._res = _Residuals(model, data, "log", keys=self.keys)
         self.n = n = model.n_dof
         # the mass with the widest range is the one eliminated by the sum (best acceptance)
         self.j = int(np.argmax(bounds.upper[:n] - bounds.lower[:n]))
@@ -1958,11 +2043,11 @@ class _Posterior:
         return ok
 
     def log_like(self, theta: np.ndarray) -> np.ndarray:
-        r = body_frf(self.model, theta, self.data.freq_hz).magnitudes()
+        F = self.data.freq_hz.size
+        J = self._res.values(theta, method=self.method)
         out = np.zeros(np.atleast_2d(theta).shape[0])
-        for key in self.keys:
-            e = np.log(r[key] / self.data.values[key])
-            out -= 0.5 * e.shape[1] * np.log(np.sum(e**2, axis=1))
+        for i in sorted(J):
+            out -= 0.5 * F * np.log(J[i])
         return out
 
     def __call__(self, x: np.ndarray) -> np.ndarray:

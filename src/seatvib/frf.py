@@ -310,25 +310,57 @@ def root_vectors(M: np.ndarray, C: np.ndarray, K: np.ndarray, lam: np.ndarray) -
     return x / np.linalg.norm(x, axis=-1, keepdims=True)
 
 
-def eigen(model: LumpedModel, theta: np.ndarray, vectors: bool = True, sort: bool = True) -> Eigen:
-    """Batched eigen-analysis of the body on a fixed seat (first-order form, one LAPACK call).
-
-    ``vectors=False``: eigenvalues only (``shape`` is then None), faster. ``sort=False`` (with
-    ``vectors=False``): in LAPACK's order (a complex-conjugate pair adjacent, the root with the
-    positive imaginary part first), for callers that treat every root alike."""
-    M, C, K, _, _ = model.matrices(theta)
+def _state_matrix(M, C, K):
+    """The first-order form [[0, I], [-M^-1 K, -M^-1 C]] (N, 2n, 2n); M is diagonal (lumped masses)."""
     N, n, _ = M.shape
-    minv = 1.0 / np.einsum("nii->ni", M)[:, :, None]     # M is diagonal (lumped masses)
+    minv = 1.0 / np.einsum("nii->ni", M)[:, :, None]
     Aa = np.zeros((N, 2 * n, 2 * n))
     Aa[:, :n, n:] = np.eye(n)
     Aa[:, n:, :n] = -(minv * K)
     Aa[:, n:, n:] = -(minv * C)
+    return Aa
+
+
+def _eig_kernel():
+    """The compiled eigenvalue kernel, or None without numba."""
+    try:
+        from . import _eig_kernel as kern
+    except ImportError:  # pragma: no cover - numba is a dependency; kept for a bare install
+        return None
+    return kern
+
+
+def eigen(model: LumpedModel, theta: np.ndarray, vectors: bool = True, sort: bool = True,
+          method: str = "auto") -> Eigen:
+    """Batched eigen-analysis of the body on a fixed seat (first-order form).
+
+    ``vectors=False``: eigenvalues only (``shape`` is then None), faster. ``sort=False`` (with
+    ``vectors=False``): in LAPACK's order (a complex-conjugate pair adjacent, the root with the
+    positive imaginary part first), for callers that treat every root alike. ``method`` (with
+    ``vectors=False``): ``'auto'`` the compiled eigenvalues of :mod:`seatvib._eig_kernel`
+    (balancing, Hessenberg, Francis QR; about twice as fast as LAPACK at this size) when numba
+    is installed, ``'numpy'`` LAPACK's dgeev through ``numpy.linalg.eigvals``. Both agree to the
+    rounding of the roots; a body the compiled QR does not converge on goes to LAPACK."""
+    M, C, K, _, _ = model.matrices(theta)
+    N, n, _ = M.shape
+    if method not in ("auto", "numpy"):
+        raise ValueError(f"eigen: method must be 'auto' or 'numpy', got {method!r}")
     if not vectors:
-        lam = np.linalg.eigvals(Aa)
+        kern = _eig_kernel() if method == "auto" else None
+        if kern is not None:
+            lam = np.empty((N, 2 * n), dtype=complex)
+            ok = np.zeros(N, dtype=bool)
+            kern.state_eigvals(np.ascontiguousarray(np.einsum("nii->ni", M)), C, K, lam, ok)
+            if not ok.all():
+                bad = np.flatnonzero(~ok)
+                lam[bad] = eigen(model, np.atleast_2d(theta)[bad], vectors=False, sort=False, method="numpy").lam
+        else:
+            lam = np.linalg.eigvals(_state_matrix(M, C, K))
         if not sort:
             return Eigen(lam, None, M, C, K)
         order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, axis=1)
         return Eigen(np.take_along_axis(lam, order, axis=1), None, M, C, K)
+    Aa = _state_matrix(M, C, K)
     lam, vec = np.linalg.eig(Aa)
     order = np.argsort(np.abs(lam) + 1e-9 * lam.imag, axis=1)  # ties: negative imag first
     lam = np.take_along_axis(lam, order, axis=1)
