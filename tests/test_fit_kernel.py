@@ -345,3 +345,34 @@ def test_physical_check_of_unconverged_roots_goes_to_numpy(paper_model, populati
     assert 0 < ref.sum() < len(th)
     monkeypatch.setattr(_fit_kernel, "physical_ok", flaky)
     np.testing.assert_array_equal(is_physical(paper_model, th, pc, method="kernel"), ref)
+
+
+@pytest.mark.parametrize("kind", ["J1", "J3", "eq15", "loglik"])
+def test_unconstrained_merit_kernel_equals_numpy(paper_model, boileau, kind):
+    """The compiled merit assembly in u (responses combined, chain rule with the curvature of
+    s(u)) without constraints, against numpy."""
+    from seatvib.fit import _Merit
+
+    pm = ParamMap(paper_model, Bounds.from_config(paper_model, BOUNDS), 60.98)
+    u = pm.random(np.random.default_rng(12), 20)
+    u[0] = np.pi / 2          # on the upper bounds: ds = 0, the curvature term alone
+    scale = "log" if kind == "loglik" else "abs"
+    kw = {"J_star": np.array([1e-4, 2e4, 60.0])} if kind == "eq15" else {}
+    got = _Merit(pm, _Residuals(paper_model, boileau, scale), kind, method="kernel", **kw)(u)
+    ref = _Merit(pm, _Residuals(paper_model, boileau, scale), kind, method="numpy", **kw)(u)
+    for a, b in zip(ref, got):
+        sc = np.max(np.abs(a), axis=tuple(range(1, a.ndim)), keepdims=True) if a.ndim > 1 else np.abs(a)
+        assert np.all(np.abs(a - b) <= 1e-9 * np.where(sc > 0, sc, 1.0)), np.max(np.abs(a - b) / sc)
+    assert np.max(np.abs(got[1][0])) < 1e-12 < np.max(np.abs(got[1][1])) and np.any(np.diagonal(got[2][0]) > 1e-6)
+
+
+def test_merit_kernel_rejects_an_unknown_kind_and_a_missing_response(paper_model, boileau):
+    from seatvib.fit import MeasuredData, _Merit
+
+    pm = ParamMap(paper_model, Bounds.from_config(paper_model, BOUNDS), 60.98)
+    u = pm.random(np.random.default_rng(1), 2)
+    with pytest.raises(ValueError, match="unknown merit kind"):
+        _Merit(pm, _Residuals(paper_model, boileau, "abs"), "J4", method="kernel")(u)
+    only = MeasuredData(boileau.freq_hz, {"apm": boileau.values["apm"]})
+    with pytest.raises(KeyError, match="stht"):
+        _Merit(pm, _Residuals(paper_model, only, "abs"), "J1", method="kernel")(u)

@@ -700,6 +700,76 @@ def constraint_model(theta, Jm, dkc, ds, D, g, limit, margin, band_hz, za, zb, w
         fpen[s] = fp
 
 
+@nb.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
+def merit_in_u(kind, which, Jo, Go, Ho, used, J_star, n_freq, ds, d2s, gpen, fpen,
+               f, gu, Hu):  # pragma: no cover - compiled
+    """The merit of ``seatvib.fit._Merit`` from the per-response terms of :func:`data_terms`, in u.
+
+    kind 0: ln J_which; 1: ln of Eq 15 with ideal point J_star; 2: the log likelihood
+    sum_j (n_freq / 2) ln J_j (over ``used``). Formed in s (value, gradient, Gauss-Newton
+    Hessian), then mapped to u: gu = g ds, Hu = ds H ds + diag(max((g + gpen) d2s, 0)); f =
+    merit + fpen (gpen, fpen: the penalty's gradient in s and value, zero without constraints).
+    The same operations as ``_Merit._data_in_s`` and ``_Merit._to_u`` (tested)."""
+    S, _, U = Go.shape
+    g = np.empty(U)
+    H = np.empty((U, U))
+    for s in range(S):
+        if kind == 0:
+            J = Jo[s, which]
+            val = np.log(J)
+            for a in range(U):
+                g[a] = Go[s, which, a] / J
+                for b in range(U):
+                    H[a, b] = Ho[s, which, a, b] / J
+        elif kind == 1:
+            O = 0.0
+            for a in range(U):
+                g[a] = 0.0
+                for b in range(U):
+                    H[a, b] = 0.0
+            for i in range(3):
+                if not used[i]:
+                    continue
+                Js = J_star[i]
+                d = (Jo[s, i] - Js) / Js
+                O += d * d
+                cg = 2 * d / Js
+                ch = 2 * max(d, 0.0) / Js
+                co = 2 / (Js * Js)
+                for a in range(U):
+                    g[a] += cg * Go[s, i, a]
+                    for b in range(U):
+                        H[a, b] += ch * Ho[s, i, a, b] + co * Go[s, i, a] * Go[s, i, b]
+            O = max(O, 1e-300)
+            val = np.log(O)
+            for a in range(U):
+                g[a] /= O
+                for b in range(U):
+                    H[a, b] /= O
+        else:
+            val = 0.0
+            for a in range(U):
+                g[a] = 0.0
+                for b in range(U):
+                    H[a, b] = 0.0
+            for i in range(3):
+                if not used[i]:
+                    continue
+                J = Jo[s, i]
+                val += 0.5 * n_freq * np.log(J)
+                c = 0.5 * n_freq / J
+                for a in range(U):
+                    g[a] += c * Go[s, i, a]
+                    for b in range(U):
+                        H[a, b] += c * Ho[s, i, a, b]
+        f[s] = val + fpen[s]
+        for a in range(U):
+            gu[s, a] = g[a] * ds[s, a]
+            for b in range(U):
+                Hu[s, a, b] = H[a, b] * ds[s, a] * ds[s, b]
+            Hu[s, a, a] += max((g[a] + gpen[s, a]) * d2s[s, a], 0.0)
+
+
 def link_tables(links, n: int):
     """ia, ib (indices into [seat, m_1..m_n]) and seat_link flags of a model's links."""
     ia = np.array([i + 1 for i, _ in links], dtype=np.int64)

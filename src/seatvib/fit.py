@@ -1025,7 +1025,12 @@ class _Residuals:
                     out[i] = (np.sum(ri**2, axis=1), 2 * (druT @ ri[..., None])[..., 0], 2 * (druT @ dru),
                               ri.shape[1])
             return out
-        kern = _kernel()
+        Jo, Go, Ho, used = self._raw_terms(_kernel(), theta, Jt, use)
+        F = self.w.size
+        return {i: (Jo[:, i], Go[:, i], Ho[:, i], F) for i in range(3) if used[i]}
+
+    def _raw_terms(self, kern, theta, Jt, use):
+        """J (S, 3), G (S, 3, U), H (S, 3, U, U) of the compiled kernel and the responses used (3,)."""
         model = self.model
         n, L = model.n_dof, model.n_links
         theta = np.ascontiguousarray(np.atleast_2d(theta), dtype=float)
@@ -1042,8 +1047,7 @@ class _Residuals:
         Ho = np.empty((S, 3, U, U))
         kern.data_terms(theta, Jm, dkc, self.w, y, used, self.scale == "log", int(model.stht_output),
                         ia, ib, seat, Jo, Go, Ho)
-        F = self.w.size
-        return {i: (Jo[:, i], Go[:, i], Ho[:, i], F) for i in range(3) if used[i]}
+        return Jo, Go, Ho, used
 
     def _kernel_tables(self, kern):
         """The data (3, F) (ones for a response not measured) and the link tables of the kernel."""
@@ -1143,6 +1147,9 @@ class _Merit:
         """
         if self.constraints is None:
             theta, Jt, ds, d2s = self.pmap.full(u)
+            kern = _kernel_for(self.method)
+            if kern is not None:
+                return self._merit_in_u(kern, theta, Jt, ds, d2s, np.zeros_like(ds), np.zeros(len(ds)))
             f, g, H = self._data_in_s(theta, Jt, u.shape)
             return (f,) + self._to_u(g, H, g, ds, d2s)
         f, g, H, r, R = self.local_model(u)
@@ -1162,18 +1169,38 @@ class _Merit:
         sum_q max(0, r_q)^2, so the LM step can model it piecewise (each hinge linearised).
         """
         theta, Jt, ds, d2s = self.pmap.full(u)
-        f, g, H = self._data_in_s(theta, Jt, u.shape)
         kern = _kernel_for(self.method)
-        r = R = None
         if kern is not None:
             r, R, gpen, fpen, ok = self._constraints_kernel(kern, theta, Jt, ds)
             if not ok.all():   # roots the compiled QR did not converge on: those bodies by numpy
                 bad = np.flatnonzero(~ok)
                 r[bad], R[bad], gpen[bad], fpen[bad] = self._constraints_numpy(theta[bad], Jt[bad], ds[bad], "numpy")
-        else:
-            r, R, gpen, fpen = self._constraints_numpy(theta, Jt, ds, self.method)
+            return self._merit_in_u(kern, theta, Jt, ds, d2s, gpen, fpen) + (r, R)
+        f, g, H = self._data_in_s(theta, Jt, u.shape)
+        r, R, gpen, fpen = self._constraints_numpy(theta, Jt, ds, self.method)
         gu, Hu = self._to_u(g, H, g + gpen, ds, d2s)
         return f + fpen, gu, Hu, r, R
+
+    _KINDS = {"J1": (0, 0), "J2": (0, 1), "J3": (0, 2), "eq15": (1, 0), "loglik": (2, 0)}
+
+    def _merit_in_u(self, kern, theta, Jt, ds, d2s, gpen, fpen):
+        """f, g and H in u by the compiled kernel (``_fit_kernel.merit_in_u``): what
+        :meth:`_data_in_s` and :meth:`_to_u` do, with the penalty's gpen and fpen."""
+        if self.kind not in self._KINDS:
+            raise ValueError(f"unknown merit kind {self.kind!r}")
+        code, which = self._KINDS[self.kind]
+        use = [k for k in ([RESPONSES[which]] if code == 0 else RESPONSES) if k in self.res.keys]
+        Jo, Go, Ho, used = self.res._raw_terms(kern, theta, Jt, use)
+        if code == 0 and not used[which]:
+            raise KeyError(f"merit {self.kind}: response {RESPONSES[which]!r} is not in the data")
+        S, U = ds.shape
+        f = np.empty(S)
+        gu = np.empty((S, U))
+        Hu = np.empty((S, U, U))
+        J_star = np.ones(3) if self.J_star is None else np.asarray(self.J_star, dtype=float)
+        kern.merit_in_u(code, which, Jo, Go, Ho, used, J_star, float(self.res.w.size), np.ascontiguousarray(ds),
+                        np.ascontiguousarray(d2s), gpen, fpen, f, gu, Hu)
+        return f, gu, Hu
 
     def _constraints_numpy(self, theta, Jt, ds, method):
         """r, R (in u), the penalty gradient in s and the penalty of :meth:`local_model`, from
