@@ -175,21 +175,25 @@ def test_compiled_mass_map_is_bit_identical_to_numpy(paper_model):
             np.testing.assert_array_equal(a, c)
 
 
-def test_lm_proposal_kernel_equals_numpy():
+@pytest.mark.parametrize("hinges", [True, False])
+def test_lm_proposal_kernel_equals_numpy(hinges):
     """The compiled LM proposal (damping floor, trust radius by raising lambda, active-set step,
     piecewise predicted reduction) against its numpy twin, for a subset of live rows; lambda of
-    the other rows untouched; steps big enough that the trust radius binds for some rows."""
+    the other rows untouched; steps big enough that the trust radius binds for some rows. Without
+    hinges (no rows of r: the unconstrained merits) against the plain numpy step."""
     from seatvib.fit import LM_ACTIVE_SET_ITER, LM_DAMPING, _lm_propose
     from seatvib._fit_kernel import lm_propose
 
     A, g, r, R = _piecewise_problems(S=40)
+    if not hinges:
+        r, R = np.zeros((40, 0)), np.zeros((40, 0, g.shape[1]))
     H = A - 0.1 * np.eye(A.shape[1])              # PSD Gauss-Newton-like Hessians
     H[3] = np.diag(np.r_[np.ones(3), np.zeros(4)])  # rank-deficient: the damping floor matters
     g = 3.0 * g
     idx = np.arange(0, 40, 3)
     lam0 = np.geomspace(1e-6, 10.0, 40)
     lam_n, lam_k = lam0.copy(), lam0.copy()
-    step_n, pred_n = _lm_propose(H, g, r, R, idx, lam_n, 0.5)
+    step_n, pred_n = _lm_propose(H, g, *((r, R) if hinges else (None, None)), idx, lam_n, 0.5)
     step_k, pred_k = np.empty((idx.size, g.shape[1])), np.empty(idx.size)
     ok = lm_propose(H, g, r, R, idx, lam_k, LM_DAMPING["floor"], 0.5, LM_ACTIVE_SET_ITER, step_k, pred_k)
     assert ok.all()

@@ -260,7 +260,8 @@ def test_default_mode_jacobian_is_that_of_the_active_mode_constraints_only():
 
     model, bodies = _bodies()
     th = bodies["weak"][None]
-    zeta = eigen(model, th).damping_ratio[0]                       # 0.022, 0.022, 0.062, 0.062
+    # the roots as the rules see them (eigenvalues only), by frequency: 0.022, 0.022, 0.062, 0.062
+    zeta = eigen(model, th, vectors=False).damping_ratio[0]
     pc = PhysicalConstraints(max_static_deflection_m=None, min_damping_ratio_above_band=None,
                              min_damping_ratio_in_band=float(zeta[2]), band_max_hz=20.0)
     c, dc = pc.violations(model, th, jac=True)

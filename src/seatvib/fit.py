@@ -1397,7 +1397,9 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
     (:meth:`_Merit.local_model`); the step then minimises the data model plus the piecewise
     linearised hinges (:func:`_lm_steps`), and the predicted reduction is that of the same
     piecewise model. Other merits (no constraints, or any callable returning f, g, H) take the
-    plain step.
+    plain step. The proposal is compiled (``_fit_kernel.lm_propose``, Cholesky per row; for a
+    :class:`_Merit` without constraints with no hinge rows) unless the merit's ``method`` is
+    ``'numpy'``; a row whose system is not positive definite is redone by numpy (LU or lstsq).
     """
     u = np.array(u0, dtype=float)
     S, U = u.shape
@@ -1407,8 +1409,10 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
         return merit.local_model(x) if split else (*merit(x), None, None)
 
     method = getattr(merit, "method", "auto")
-    kern = _kernel_for(method) if split else None
+    kern = _kernel_for(method) if split or isinstance(merit, _Merit) else None
     f, g, H, r, R = evaluate(u)
+    if kern is not None and not split:      # the compiled proposal without hinges (no rows of r)
+        r0, R0 = np.zeros((S, 0)), np.zeros((S, 0, U))
     lam = np.full(S, 1e-3)
     nu = np.full(S, 2.0)
     live = np.isfinite(f)
@@ -1423,7 +1427,8 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
             step = np.empty((idx.size, U))
             pred = np.empty(idx.size)
             lam0 = lam[idx]
-            good = kern.lm_propose(H, g, r, R, idx, lam, LM_DAMPING["floor"], float(max_step), LM_ACTIVE_SET_ITER,
+            rr, RR = (r, R) if split else (r0, R0)
+            good = kern.lm_propose(H, g, rr, RR, idx, lam, LM_DAMPING["floor"], float(max_step), LM_ACTIVE_SET_ITER,
                                    step, pred)
             if not good.all():   # a system not positive definite: those rows by numpy (lstsq)
                 bad = np.flatnonzero(~good)
