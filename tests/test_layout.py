@@ -16,7 +16,7 @@ PKG = SRC / "seatvib"
 
 #: the flat public numerics API
 NUMERICS = ("models", "frf", "fit", "audit", "effects", "spectra", "roads", "vehicle", "passenger", "comfort",
-            "io", "discovery", "_frf_kernel", "_fit_kernel")  # compiled kernels of frf and fit (numba kept out of their imports)
+            "io", "discovery", "_frf_kernel", "_fit_kernel", "_eig_kernel")  # compiled kernels (numba kept out of the public imports)
 #: the layers, lowest first; a module may import only from its own layer or below
 LAYERS = {"numerics": 0, "studies": 1, "report": 2, "workflow": 3, "cli": 4}
 
