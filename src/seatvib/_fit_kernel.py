@@ -587,8 +587,9 @@ def physical_ok(theta, D, g, limit, band_hz, za, zb, ok, conv):  # pragma: no co
         if good and roots:
             _body_matrices(theta, s, D, m1, M1, C1, K1)
             state_eigvals(m1, C1, K1, lam1, ok1)
-            if not ok1[0]:
+            if not ok1[0]:           # roots undefined: the caller redoes this body by numpy
                 conv[s] = False
+                continue
             for q in range(2 * n):
                 lm = lam1[0, q]
                 a = abs(lm)
@@ -714,6 +715,7 @@ def merit_in_u(kind, which, Jo, Go, Ho, used, J_star, n_freq, ds, d2s, gpen, fpe
     g = np.empty(U)
     H = np.empty((U, U))
     for s in range(S):
+        val = 0.0
         if kind == 0:
             J = Jo[s, which]
             val = np.log(J)
@@ -721,12 +723,13 @@ def merit_in_u(kind, which, Jo, Go, Ho, used, J_star, n_freq, ds, d2s, gpen, fpe
                 g[a] = Go[s, which, a] / J
                 for b in range(U):
                     H[a, b] = Ho[s, which, a, b] / J
-        elif kind == 1:
-            O = 0.0
+        else:
             for a in range(U):
                 g[a] = 0.0
                 for b in range(U):
                     H[a, b] = 0.0
+        if kind == 1:
+            O = 0.0
             for i in range(3):
                 if not used[i]:
                     continue
@@ -746,12 +749,7 @@ def merit_in_u(kind, which, Jo, Go, Ho, used, J_star, n_freq, ds, d2s, gpen, fpe
                 g[a] /= O
                 for b in range(U):
                     H[a, b] /= O
-        else:
-            val = 0.0
-            for a in range(U):
-                g[a] = 0.0
-                for b in range(U):
-                    H[a, b] = 0.0
+        elif kind == 2:
             for i in range(3):
                 if not used[i]:
                     continue
