@@ -380,3 +380,36 @@ def test_merit_kernel_rejects_an_unknown_kind_and_a_missing_response(paper_model
     only = MeasuredData(boileau.freq_hz, {"apm": boileau.values["apm"]})
     with pytest.raises(KeyError, match="stht"):
         _Merit(pm, _Residuals(paper_model, only, "abs"), "J1", method="kernel")(u)
+
+
+def test_a_local_run_owes_nothing_to_the_other_rows_of_its_batch(paper_model, boileau, monkeypatch):
+    """With the compiled merit, LM runs of 12 starts in one batch and in two batches (5 + 7) end
+    bit-identical, also where bodies take the numpy constraints (roots not converged: here every
+    body with m1 > 15 kg, in every evaluation), so one process may run a search's chunks as one
+    batch (``_LocalRuns``) and the result is that of the workers sharing them."""
+    from seatvib import _fit_kernel
+    from seatvib.fit import PhysicalConstraints, _LocalRuns, _Merit, lm_batched
+
+    real = _fit_kernel.constraint_model
+
+    def flaky(*args):
+        real(*args)
+        theta, (r, R, gpen, fpen, ok) = args[0], args[-5:]
+        bad = theta[:, 0] > 15.0
+        ok[bad] = False
+        r[bad] = R[bad] = gpen[bad] = fpen[bad] = np.nan
+
+    monkeypatch.setattr(_fit_kernel, "constraint_model", flaky)
+    pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
+    pm = ParamMap(paper_model, Bounds.from_config(paper_model, BOUNDS), 60.98)
+    u0 = pm.random(np.random.default_rng(11), 12)
+    assert 0 < np.sum(pm(u0)[0][:, 0] > 15.0) < 12
+    for kind, cons in (("J2", pc), ("J1", None)):
+        mer = _Merit(pm, _Residuals(paper_model, boileau, "abs"), kind, constraints=cons)
+        one = lm_batched(mer, u0, max_iter=40)
+        a, b = lm_batched(mer, u0[:5], max_iter=40), lm_batched(mer, u0[5:], max_iter=40)
+        np.testing.assert_array_equal(one.u, np.vstack([a.u, b.u]))
+        np.testing.assert_array_equal(one.merit, np.concatenate([a.merit, b.merit]))
+        np.testing.assert_array_equal(one.n_iter, np.concatenate([a.n_iter, b.n_iter]))
+        runs = _LocalRuns(chunks=3)(mer, u0, 40)             # no pool: one batch, the same runs
+        np.testing.assert_array_equal(runs.u, one.u)

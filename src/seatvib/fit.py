@@ -1172,9 +1172,9 @@ class _Merit:
         kern = _kernel_for(self.method)
         if kern is not None:
             r, R, gpen, fpen, ok = self._constraints_kernel(kern, theta, Jt, ds)
-            if not ok.all():   # roots the compiled QR did not converge on: those bodies by numpy
-                bad = np.flatnonzero(~ok)
-                r[bad], R[bad], gpen[bad], fpen[bad] = self._constraints_numpy(theta[bad], Jt[bad], ds[bad], "numpy")
+            for b in np.flatnonzero(~ok):   # roots the compiled QR did not converge on: by numpy,
+                sl = slice(b, b + 1)          # one body at a time (its result then owes nothing to the others)
+                r[sl], R[sl], gpen[sl], fpen[sl] = self._constraints_numpy(theta[sl], Jt[sl], ds[sl], "numpy")
             return self._merit_in_u(kern, theta, Jt, ds, d2s, gpen, fpen) + (r, R)
         f, g, H = self._data_in_s(theta, Jt, u.shape)
         r, R, gpen, fpen = self._constraints_numpy(theta, Jt, ds, self.method)
@@ -1430,10 +1430,9 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
             rr, RR = (r, R) if split else (r0, R0)
             good = kern.lm_propose(H, g, rr, RR, idx, lam, LM_DAMPING["floor"], float(max_step), LM_ACTIVE_SET_ITER,
                                    step, pred)
-            if not good.all():   # a system not positive definite: those rows by numpy (lstsq)
-                bad = np.flatnonzero(~good)
-                lam[idx[bad]] = lam0[bad]
-                step[bad], pred[bad] = _lm_propose(H, g, r, R, idx[bad], lam, max_step)
+            for b in np.flatnonzero(~good):   # a system not positive definite: by numpy (lstsq), row by row
+                lam[idx[b]] = lam0[b]
+                step[b:b + 1], pred[b:b + 1] = _lm_propose(H, g, r, R, idx[b:b + 1], lam, max_step)
         else:
             step, pred = _lm_propose(H, g, r, R, idx, lam, max_step)
         ut = u[idx] + step
@@ -1493,7 +1492,8 @@ class ConvergedSettings:
         basins are; a copy then leaves by its own kicks). 0 keeps every chain independent.
     hop_confirm : stop when this many islands have each reached the best basin (their bests
         within 1 % of the best of all): the best found independently several times (not before
-        ``stall_rounds`` rounds).
+        ``stall_rounds`` rounds). An island that has reached it rests (no children) until the
+        best of all moves more than 1 % below its own; the island holding the best hops on.
     polish_top, polish_iter : the best ``polish_top`` distinct end points are finally run to
         convergence with up to ``polish_iter`` LM iterations.
     slsqp_top : of those, the best ``slsqp_top`` distinct ones are polished by SLSQP with the bounds
@@ -1613,8 +1613,10 @@ def _lm_chunk(job):
 class _LocalRuns:
     """Batches of local LM runs, split into ``chunks`` fixed chunks of rows (contiguous, in
     order): chunk 0 in this process, the others on ``pool`` (a process pool of ``workers - 1``
-    processes) when given, else here one after the other. Each row's run depends only on its
-    chunk, so the result is the same with or without the pool."""
+    processes) when given, else here (with the compiled merit all in one batch, else one chunk
+    after the other). With the compiled merit a row's run depends only on its own start, not on
+    the other rows of its batch; with numpy's it depends only on its chunk. Either way the result
+    is the same with or without the pool."""
 
     chunks: int = 1
     pool: object = None
@@ -1622,7 +1624,10 @@ class _LocalRuns:
 
     def __call__(self, merit: _Merit, u: np.ndarray, max_iter: int) -> LMTrace:
         parts = [p for p in np.array_split(np.arange(len(u)), max(1, self.chunks)) if p.size]
-        if len(parts) <= 1:
+        if len(parts) <= 1 or (self.pool is None and _kernel_for(getattr(merit, "method", "auto")) is not None):
+            # no pool, compiled merit: the chunks as one batch (the per-iteration overhead once);
+            # a row's run then does not depend on the other rows of its batch, to the last bit
+            # (tested); numpy's batched merit may round a row differently in another batch
             return lm_batched(merit, u, max_iter=max_iter)
         if self.pool is None:
             out = [lm_batched(merit, u[p], max_iter=max_iter) for p in parts]
@@ -1662,8 +1667,12 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     islands; the given starts ``extra_u`` go to island 0 alone (:func:`_deal_islands`). Within
     an island, each round the worst ``hop_replace`` of the chains restart from copies of its
     best quarter (go with the winners);
-    an island whose best has not improved for ``stall_rounds`` rounds while it sits more than 1 %
-    above the best of all islands starts afresh from new random starts. The search stops when
+    an island whose best has not improved for ``stall_rounds`` rounds (of its own hopping) while
+    it sits more than 1 % above the best of all islands starts afresh from new random starts. An
+    island within 1 % of the best of all has confirmed the best basin and rests (its chains
+    stay, it adds no children) until the best of all moves more than 1 % below it; the island
+    holding the best hops on, in case a lower basin is near (with every island hopping until
+    the last one arrived, most of the children were spent in a basin already confirmed). The search stops when
     ``hop_confirm`` islands, searching independently, have each reached the best basin (their
     bests within 1 % of the overall best), or after ``hop_rounds`` rounds.
     ``runs`` runs the local LM batches (default: ``st.lm_chunks`` chunks in this process).
@@ -1691,7 +1700,15 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     log101 = np.log(1.01)
     rounds = 0
     for rounds in range(1, st.hop_rounds + 1):
-        kids = np.repeat(cu, k, axis=0)
+        # an island that has reached the best basin rests (it has confirmed it; hopping on there
+        # only adds end points to a basin already found), except the one holding the best of
+        # all, which hops on in case a lower basin is near; a resting island hops again once
+        # the best of all moves more than 1 % below its own
+        best = float(ibest.min())
+        awake = (ibest > best + log101) | (np.arange(n_isl) == int(np.argmin(ibest)))
+        ac = np.sort(np.concatenate([islands[i] for i in np.flatnonzero(awake)]))
+        n_a = len(ac)
+        kids = np.repeat(cu[ac], k, axis=0)
         pick = np.argsort(rng.uniform(size=kids.shape), axis=1)[:, :n_pert]
         rows = np.arange(len(kids))[:, None]
         jump = (rng.uniform(size=len(kids)) < 0.5)[:, None]
@@ -1703,7 +1720,7 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
         short = max(1, st.max_iter // 4)
         tr = runs(merit, kids, short)
         n_it += int(tr.n_iter.sum())
-        go = np.flatnonzero((tr.merit < np.repeat(cf, k) + 1.0) & ~tr.converged)
+        go = np.flatnonzero((tr.merit < np.repeat(cf[ac], k) + 1.0) & ~tr.converged)
         if go.size:
             tr2 = runs(merit, tr.u[go], st.max_iter - short)
             n_it += int(tr2.n_iter.sum())
@@ -1711,15 +1728,21 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
         U_all.append(tr.u)
         F_all.append(tr.merit)
         O_all.append(np.full(len(kids), 2))
-        f = tr.merit.reshape(n_c, k)
+        f = tr.merit.reshape(n_a, k)
         j = np.argmin(np.where(np.isfinite(f), f, np.inf), axis=1)
-        fb = f[np.arange(n_c), j]
-        ub = tr.u.reshape(n_c, k, U)[np.arange(n_c), j]
-        accept = np.isfinite(fb) & ((fb < cf) | (rng.uniform(size=n_c) < np.exp(np.minimum(-(fb - cf) / st.hop_temperature, 0.0))))
+        fb = np.full(n_c, np.inf)
+        ub = cu.copy()
+        fb[ac] = f[np.arange(n_a), j]
+        ub[ac] = tr.u.reshape(n_a, k, U)[np.arange(n_a), j]
+        ca = cf[ac]
+        accept = np.zeros(n_c, dtype=bool)
+        accept[ac] = np.isfinite(fb[ac]) & ((fb[ac] < ca) | (rng.uniform(size=n_a) < np.exp(np.minimum(-(fb[ac] - ca) / st.hop_temperature, 0.0))))
         cu[accept], cf[accept] = ub[accept], fb[accept]
         fin = np.where(np.isfinite(cf), cf, np.inf)
         fbf = np.where(np.isfinite(fb), fb, np.inf)
         for i, g in enumerate(islands):
+            if not awake[i]:
+                continue
             new = min(ibest[i], float(fbf[g].min()))
             istall[i] = 0 if ibest[i] - new > st.stall_tol else istall[i] + 1
             ibest[i] = new
