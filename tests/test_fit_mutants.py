@@ -1330,23 +1330,6 @@ def test_search_without_rounds_reports_none():
     assert sr.n_rounds == 0 and not np.any(sr.origin == 2)
 
 
-def test_an_island_in_the_best_basin_rests_but_the_one_holding_the_best_hops_on():
-    """Every end point within 1 % of the best (a flat merit 0.002 u[0]: all values within 0.7 %),
-    so both islands have reached the best basin from the start: only the island holding the best
-    hops (its two chains, three children each), the other rests, and the search stops once the
-    stall rounds are past, both islands confirming."""
-    from seatvib.fit import ParamMap, _search
-
-    model = _sdof()
-    pm = ParamMap(model, Bounds.from_config(model, BOUNDS_CFG), 60.0)
-    mer = _FakeMerit(lambda u: 0.002 * u[:, 0], np.zeros_like, lambda u: np.repeat(np.eye(2)[None], len(u), axis=0), pm)
-    st = ConvergedSettings(**{**FLAT, "n_starts": 60, "hop_chains": 4, "hop_islands": 2, "hop_children": 3,
-                              "stall_rounds": 5, "hop_confirm": 2})
-    sr = _search(mer, np.random.default_rng(3), st)
-    assert sr.n_rounds == 5
-    assert np.sum(sr.origin == 2) == 5 * 3 * 2          # one island's two chains: the other rests
-
-
 def test_search_counts_the_iterations_of_the_second_stage(monkeypatch):
     """Children still short of converged after the first max_iter // 4 iterations go on; their
     iterations count too (a quadratic bowl LM cannot finish in one step under a 0.01 trust radius)."""

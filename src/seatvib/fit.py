@@ -1492,8 +1492,7 @@ class ConvergedSettings:
         basins are; a copy then leaves by its own kicks). 0 keeps every chain independent.
     hop_confirm : stop when this many islands have each reached the best basin (their bests
         within 1 % of the best of all): the best found independently several times (not before
-        ``stall_rounds`` rounds). An island that has reached it rests (no children) until the
-        best of all moves more than 1 % below its own; the island holding the best hops on.
+        ``stall_rounds`` rounds).
     polish_top, polish_iter : the best ``polish_top`` distinct end points are finally run to
         convergence with up to ``polish_iter`` LM iterations.
     slsqp_top : of those, the best ``slsqp_top`` distinct ones are polished by SLSQP with the bounds
@@ -1667,12 +1666,8 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     islands; the given starts ``extra_u`` go to island 0 alone (:func:`_deal_islands`). Within
     an island, each round the worst ``hop_replace`` of the chains restart from copies of its
     best quarter (go with the winners);
-    an island whose best has not improved for ``stall_rounds`` rounds (of its own hopping) while
-    it sits more than 1 % above the best of all islands starts afresh from new random starts. An
-    island within 1 % of the best of all has confirmed the best basin and rests (its chains
-    stay, it adds no children) until the best of all moves more than 1 % below it; the island
-    holding the best hops on, in case a lower basin is near (with every island hopping until
-    the last one arrived, most of the children were spent in a basin already confirmed). The search stops when
+    an island whose best has not improved for ``stall_rounds`` rounds while it sits more than 1 %
+    above the best of all islands starts afresh from new random starts. The search stops when
     ``hop_confirm`` islands, searching independently, have each reached the best basin (their
     bests within 1 % of the overall best), or after ``hop_rounds`` rounds.
     ``runs`` runs the local LM batches (default: ``st.lm_chunks`` chunks in this process).
@@ -1700,15 +1695,7 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
     log101 = np.log(1.01)
     rounds = 0
     for rounds in range(1, st.hop_rounds + 1):
-        # an island that has reached the best basin rests (it has confirmed it; hopping on there
-        # only adds end points to a basin already found), except the one holding the best of
-        # all, which hops on in case a lower basin is near; a resting island hops again once
-        # the best of all moves more than 1 % below its own
-        best = float(ibest.min())
-        awake = (ibest > best + log101) | (np.arange(n_isl) == int(np.argmin(ibest)))
-        ac = np.sort(np.concatenate([islands[i] for i in np.flatnonzero(awake)]))
-        n_a = len(ac)
-        kids = np.repeat(cu[ac], k, axis=0)
+        kids = np.repeat(cu, k, axis=0)
         pick = np.argsort(rng.uniform(size=kids.shape), axis=1)[:, :n_pert]
         rows = np.arange(len(kids))[:, None]
         jump = (rng.uniform(size=len(kids)) < 0.5)[:, None]
@@ -1720,7 +1707,7 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
         short = max(1, st.max_iter // 4)
         tr = runs(merit, kids, short)
         n_it += int(tr.n_iter.sum())
-        go = np.flatnonzero((tr.merit < np.repeat(cf[ac], k) + 1.0) & ~tr.converged)
+        go = np.flatnonzero((tr.merit < np.repeat(cf, k) + 1.0) & ~tr.converged)
         if go.size:
             tr2 = runs(merit, tr.u[go], st.max_iter - short)
             n_it += int(tr2.n_iter.sum())
@@ -1728,21 +1715,15 @@ def _search(merit: _Merit, rng: np.random.Generator, st: ConvergedSettings,
         U_all.append(tr.u)
         F_all.append(tr.merit)
         O_all.append(np.full(len(kids), 2))
-        f = tr.merit.reshape(n_a, k)
+        f = tr.merit.reshape(n_c, k)
         j = np.argmin(np.where(np.isfinite(f), f, np.inf), axis=1)
-        fb = np.full(n_c, np.inf)
-        ub = cu.copy()
-        fb[ac] = f[np.arange(n_a), j]
-        ub[ac] = tr.u.reshape(n_a, k, U)[np.arange(n_a), j]
-        ca = cf[ac]
-        accept = np.zeros(n_c, dtype=bool)
-        accept[ac] = np.isfinite(fb[ac]) & ((fb[ac] < ca) | (rng.uniform(size=n_a) < np.exp(np.minimum(-(fb[ac] - ca) / st.hop_temperature, 0.0))))
+        fb = f[np.arange(n_c), j]
+        ub = tr.u.reshape(n_c, k, U)[np.arange(n_c), j]
+        accept = np.isfinite(fb) & ((fb < cf) | (rng.uniform(size=n_c) < np.exp(np.minimum(-(fb - cf) / st.hop_temperature, 0.0))))
         cu[accept], cf[accept] = ub[accept], fb[accept]
         fin = np.where(np.isfinite(cf), cf, np.inf)
         fbf = np.where(np.isfinite(fb), fb, np.inf)
         for i, g in enumerate(islands):
-            if not awake[i]:
-                continue
             new = min(ibest[i], float(fbf[g].min()))
             istall[i] = 0 if ibest[i] - new > st.stall_tol else istall[i] + 1
             ibest[i] = new
