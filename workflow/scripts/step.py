@@ -3,12 +3,10 @@
 It passes the rule's name, wildcards, inputs, outputs, params and log explicitly to
 :func:`seatvib.workflow.registry.run_step`; the rule name selects the step.
 """
-import os
+from seatvib.workflow.jobenv import pin
 
-# one BLAS thread per job: Snakemake runs jobs in parallel (-c2), and two multithreaded BLAS
-# pools on two cores slow each other down (measured 1.6x on the vehicle simulation)
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+# before numpy loads: one BLAS thread per job, and the same SIMD kernels on every x86-64-v3+ host
+pin()
 
 from seatvib.workflow.registry import run_step  # noqa: E402
 

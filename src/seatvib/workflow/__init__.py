@@ -8,7 +8,8 @@
 * :mod:`seatvib.workflow.parse` — the light helpers rule files may import at parse time;
 * :mod:`seatvib.workflow.sweep` — configs that sweep roads x speeds x seeds (x bodies), ``seatvib sweep``;
 * :mod:`seatvib.workflow.provenance` — the sidecar record of every output;
-* :mod:`seatvib.workflow.tablediff` — CI's per-column-tolerance diff of the committed tables.
+* :mod:`seatvib.workflow.tablediff` — CI's per-column-tolerance diff of the committed tables;
+* :mod:`seatvib.workflow.jobenv` — the environment every job starts with (threads, SIMD kernels), set before numpy loads.
 
 Nothing here reads Snakemake globals: the bridge script passes the rule name, its wildcards, inputs,
 outputs and params explicitly.
