@@ -391,6 +391,38 @@ def test_every_report_output_has_a_real_caption(report_items):
         + "; fixed, remove from CAPTIONS_TO_FIX: " + ", ".join(o for o in CAPTIONS_TO_FIX if o not in bad))
 
 
+def test_every_caption_renders_cleanly_with_only_what_its_job_has(report_items):
+    """Each caption through Jinja as the report renders it (snakemake.config, snakemake.wildcards), but
+    strict: a name its job does not have fails instead of vanishing (the ride chunks have no
+    wildcards, so a caption citing ``snakemake.wildcards.sc`` rendered "scenario **" there), and the
+    result must be reStructuredText docutils reads without a warning."""
+    import io
+    import warnings
+    from types import SimpleNamespace
+
+    import jinja2
+    from docutils.core import publish_parts
+
+    cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    env = jinja2.Environment(undefined=jinja2.StrictUndefined)
+    problems = {}
+    for it in report_items:
+        cap = Path(it["caption"])
+        wc = SimpleNamespace(**{w: "X" for w in re.findall(r"\{(\w+)\}", it["output"])})
+        try:
+            text = env.from_string(cap.read_text()).render(snakemake=SimpleNamespace(config=cfg, wildcards=wc))
+        except jinja2.UndefinedError as e:
+            problems[it["output"]] = f"{cap.name}: {e}"
+            continue
+        err = io.StringIO()
+        with warnings.catch_warnings():   # docutils' own notice that writer_name is going
+            warnings.simplefilter("ignore", PendingDeprecationWarning)
+            publish_parts(text, writer_name="html", settings_overrides={"warning_stream": err, "report_level": 2})
+        if err.getvalue():
+            problems[it["output"]] = f"{cap.name}: {err.getvalue().strip()}"
+    assert problems == {}, "\n".join(f"{o}: {m}" for o, m in sorted(problems.items()))
+
+
 # ----------------------------------------------------------------------------- sweep generator
 def test_sweep_is_the_full_factorial_with_unique_wildcard_safe_names():
     from seatvib.workflow.sweep import make_scenarios
