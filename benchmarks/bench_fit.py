@@ -17,6 +17,9 @@ In one run, on the same data (Boileau, Table 1) and the paper's own bounds (``fi
 4. One merit evaluation under the physical rules (200 random starts, value, gradient, Gauss-Newton
    Hessian): the compiled path (``_Merit(method="kernel")``: the data terms, the static deflections
    and the derivatives of the damping rules in numba) against the numpy path (``method="numpy"``).
+5. The LM loop: one whole search (J1 under the physical rules: multistart, basin hopping, polish; one
+   process) with ``lm_batched``'s compiled driver (each row's loop in one compiled call) against its
+   batched loop in Python around the same compiled merit; the two must end identical.
 
 Timing protocol: benchmarks/timing.py (set-up outside the timed region, a warm-up, the same
 number of runs per side, median with min-max, load noted). The whole fits are warmed up with a
@@ -46,7 +49,7 @@ from timing import bench_args, compare, headline, load_note, measure, ratio_text
 from seatvib.fit import (Bounds, ConvergedSettings, EnsembleSettings, GASettings, ParamMap,  # noqa: E402
                          PhysicalConstraints, ensemble, fit_converged, fit_paper, lm_batched, objectives,
                          read_measured)
-from seatvib.fit import _Merit, _Residuals  # noqa: E402
+from seatvib.fit import _LocalRuns, _Merit, _Residuals, _search  # noqa: E402
 from seatvib.models import load_model  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -150,6 +153,17 @@ def main():
     t = compare({"k": lambda: mk(u_ph), "n": lambda: mn(u_ph)}, runs=max(args.runs, 5 if args.smoke else 20),
                 warmup=args.warmup)
     t_mk, t_mn = t["k"], t["n"]
+    # 5. the LM loop: compiled driver against the batched loop, one whole search
+    mj = _Merit(pm_ph, res, "J1", constraints=pc)
+    cs_s = tiny_cs if args.smoke else cs
+    t = compare({lab: (lambda cl=cl: _search(mj, np.random.default_rng(11), cs_s,
+                                             runs=_LocalRuns(cs_s.lm_chunks, compiled_loop=cl)))
+                 for lab, cl in (("compiled", True), ("batched", False))},
+                runs=max(args.runs, 1 if args.smoke else 3), warmup=1)
+    t_lc, t_lb = t["compiled"], t["batched"]
+    sc, sb = t_lc.result, t_lb.result
+    loops_same = bool(np.array_equal(sc.u, sb.u) and np.array_equal(sc.merit, sb.merit)
+                      and sc.n_lm_iterations == sb.n_lm_iterations)
     target_s = 60.0   # issue 9 item 5: the whole converged fit
     verdict = "met" if whole <= target_s else "not met"
 
@@ -231,6 +245,18 @@ def main():
         headline("one merit evaluation under the physical rules (200 starts: value, gradient, GN Hessian, penalties)",
                  f"{t_mk.text()}, compiled data terms, static deflections and damping-rule derivatives",
                  f"the numpy path (`method=\"numpy\"`): {t_mn.text()}", (t_mn, t_mk)),
+        "",
+        "## The LM loop: one whole search (J1, physical rules, one process)",
+        "",
+        f"`lm_batched`'s compiled driver: {t_lc.text()}; its batched loop in Python (the same compiled merit): "
+        f"{t_lb.text()}; ratio {ratio_text(t_lb, t_lc)}. {sc.n_lm_iterations} local LM iterations, "
+        f"{sc.n_rounds} rounds; the two searches end {'identical' if loops_same else 'NOT identical'} "
+        f"(end points, merits, iteration counts).",
+        "",
+        headline("one whole search (J1 under the physical rules: multistart, basin hopping, polish), one process",
+                 f"{t_lc.text()}, `lm_batched`'s compiled driver, {sc.n_lm_iterations} LM iterations",
+                 f"its batched loop in Python around the same compiled merit: {t_lb.text()}"
+                 + ("" if loops_same else " (NOT identical)"), (t_lb, t_lc)),
         "",
         headline(f"one objective (J3) from {n_local} random starts, ≤ {it} iterations each",
                  f"{t_lm.text()}, `lm_batched`, best J3 {J_lm.min():.4g}",

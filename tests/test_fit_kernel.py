@@ -406,10 +406,118 @@ def test_a_local_run_owes_nothing_to_the_other_rows_of_its_batch(paper_model, bo
     assert 0 < np.sum(pm(u0)[0][:, 0] > 15.0) < 12
     for kind, cons in (("J2", pc), ("J1", None)):
         mer = _Merit(pm, _Residuals(paper_model, boileau, "abs"), kind, constraints=cons)
-        one = lm_batched(mer, u0, max_iter=40)
-        a, b = lm_batched(mer, u0[:5], max_iter=40), lm_batched(mer, u0[5:], max_iter=40)
+        # the batched loop (where the patched kernel bites) in one batch and in two
+        one = lm_batched(mer, u0, max_iter=40, compiled_loop=False)
+        a = lm_batched(mer, u0[:5], max_iter=40, compiled_loop=False)
+        b = lm_batched(mer, u0[5:], max_iter=40, compiled_loop=False)
         np.testing.assert_array_equal(one.u, np.vstack([a.u, b.u]))
         np.testing.assert_array_equal(one.merit, np.concatenate([a.merit, b.merit]))
         np.testing.assert_array_equal(one.n_iter, np.concatenate([a.n_iter, b.n_iter]))
-        runs = _LocalRuns(chunks=3)(mer, u0, 40)             # no pool: one batch, the same runs
-        np.testing.assert_array_equal(runs.u, one.u)
+        # no pool: one batch by the compiled loop (which never sees the patch), the same runs as
+        # the batched loop of the real kernel
+        monkeypatch.setattr(_fit_kernel, "constraint_model", real)
+        runs = _LocalRuns(chunks=3)(mer, u0, 40)
+        np.testing.assert_array_equal(runs.u, lm_batched(mer, u0, max_iter=40, compiled_loop=False).u)
+        monkeypatch.setattr(_fit_kernel, "constraint_model", flaky)
+
+
+MERITS = [("J1", True), ("J2", True), ("J3", False), ("eq15", True), ("eq15", False), ("loglik", True)]
+
+
+def _merit_for(paper_model, boileau, kind, constrained, method="auto"):
+    from seatvib.fit import PhysicalConstraints, _Merit
+
+    pc = PhysicalConstraints.from_config(PHYSICAL, 60.98)
+    bounds = Bounds.from_config(paper_model, BOUNDS)
+    if constrained:
+        bounds = pc.apply_to_bounds(paper_model, bounds)
+    pm = ParamMap(paper_model, bounds, 60.98)
+    res = _Residuals(paper_model, boileau, "log" if kind == "loglik" else "abs")
+    return pm, _Merit(pm, res, kind, J_star=np.array([4.5e-4, 1.0e4, 3.0]), constraints=pc if constrained else None,
+                      method=method)
+
+
+def _same_trace(a, b):
+    for k in ("u", "merit", "n_iter", "converged"):
+        np.testing.assert_array_equal(getattr(a, k), getattr(b, k), err_msg=k)
+
+
+@pytest.mark.parametrize("kind, constrained", MERITS)
+def test_compiled_lm_loop_is_the_batched_loop_to_the_last_bit(paper_model, boileau, kind, constrained):
+    """The compiled driver (each row's whole LM loop in one compiled call) against the batched
+    loop with the same compiled merit: the same end points, merits, iteration counts and flags,
+    bit for bit, for every kind of merit with and without the physical rules."""
+    from seatvib.fit import lm_batched
+
+    pm, mer = _merit_for(paper_model, boileau, kind, constrained)
+    u0 = pm.random(np.random.default_rng(21), 16)
+    a = lm_batched(mer, u0, max_iter=60)
+    b = lm_batched(mer, u0, max_iter=60, compiled_loop=False)
+    _same_trace(a, b)
+    assert np.all(np.isfinite(a.merit)) and a.n_iter.min() > 0
+    assert np.any(a.converged) or np.any(a.n_iter == 60)
+
+
+@pytest.mark.parametrize("kind, constrained", [("J2", True), ("eq15", False)])
+@pytest.mark.parametrize("hand_at", [0, 7])
+def test_rows_handed_back_by_the_compiled_loop_go_on_where_they_stand(paper_model, boileau, kind, constrained,
+                                                                         hand_at):
+    """A row the compiled driver hands back (as it does where a numpy fallback is needed) goes on
+    in the batched loop from its state (point, merit, model, damping, iterations so far) and ends
+    exactly as if it had not been handed over."""
+    from seatvib import _fit_kernel
+    from seatvib.fit import _lm_compiled, lm_batched
+
+    pm, mer = _merit_for(paper_model, boileau, kind, constrained)
+    u0 = pm.random(np.random.default_rng(22), 9)
+    ref = lm_batched(mer, u0, max_iter=30, compiled_loop=False)
+    got = _lm_compiled(mer, _fit_kernel, u0.copy(), 30, 1e-10, 1e-10, 0.5, constrained, hand_at=hand_at)
+    _same_trace(got, ref)
+
+
+def test_rows_handed_back_before_their_first_step_run_in_the_batched_loop(paper_model, boileau, monkeypatch):
+    """Rows whose roots do not converge at the start (hand = 1) run wholly in the batched loop."""
+    from seatvib import _fit_kernel
+    from seatvib.fit import lm_batched
+
+    real, handed = _fit_kernel.lm_rows, []
+
+    def first_rows_fail(u, *args):
+        u_in = u.copy()
+        real(u, *args)
+        hand = args[-2]
+        hand[:3] = 1
+        u[:3] = u_in[:3]       # as the driver leaves a row it could not start
+        handed.append(3)
+
+    pm, mer = _merit_for(paper_model, boileau, "J1", True)
+    u0 = pm.random(np.random.default_rng(23), 8)
+    ref = lm_batched(mer, u0, max_iter=25, compiled_loop=False)
+    monkeypatch.setattr(_fit_kernel, "lm_rows", first_rows_fail)
+    _same_trace(lm_batched(mer, u0, max_iter=25), ref)
+    assert handed
+
+
+def test_the_compiled_parameter_map_is_bit_identical_to_numpy(paper_model):
+    from seatvib import _fit_kernel as K
+
+    for bounds in (Bounds.from_config(paper_model, BOUNDS),
+                   Bounds.from_config(paper_model, {**BOUNDS, "log_scale": False})):
+        pm = ParamMap(paper_model, bounds, 60.98)
+        u = pm.random(np.random.default_rng(24), 30)
+        u[0] = np.pi / 2      # every coordinate on a bound
+        u[1] = -np.pi / 2
+        with np.errstate(over="ignore"):    # numpy's map takes exp of every coordinate, log-scaled or not
+            theta, Jt, ds, d2s = pm.full(u)
+        n, L2 = paper_model.n_dof, 2 * paper_model.n_links
+        idx = np.arange(L2)
+        for s in range(len(u)):
+            sv, th, jac = np.empty((1, pm.U)), np.empty((1, pm.P)), np.zeros((1, pm.P, pm.U))
+            Jm, dkc, d1, d2 = np.empty((1, n, n - 1)), np.empty((1, L2)), np.empty((1, pm.U)), np.empty((1, pm.U))
+            K.param_row(u, s, pm.total, pm.m_lo, pm.m_hi, pm.rest_lo, pm.rest_hi, pm.x_lo, pm.x_hi,
+                        np.ascontiguousarray(pm.lg, dtype=bool), sv, th, jac, Jm, dkc, d1, d2)
+            np.testing.assert_array_equal(th[0], theta[s])
+            np.testing.assert_array_equal(Jm[0], Jt[s, :n, :n - 1])
+            np.testing.assert_array_equal(dkc[0], Jt[s, n + idx, n - 1 + idx])
+            np.testing.assert_array_equal(d1[0], ds[s])
+            np.testing.assert_array_equal(d2[0], d2s[s])

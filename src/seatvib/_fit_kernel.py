@@ -25,6 +25,8 @@ stiffness and damping coordinates (one coordinate per parameter).
 
 from __future__ import annotations
 
+import math
+
 import numba as nb
 import numpy as np
 
@@ -774,3 +776,167 @@ def link_tables(links, n: int):
     ib = np.array([j + 1 for _, j in links], dtype=np.int64)
     seat = np.array([(i < 0) or (j < 0) for i, j in links], dtype=np.bool_)
     return ia, ib, seat
+
+
+# ----------------------------------------------------------------- the compiled LM driver
+@nb.njit(cache=True, nogil=True, error_model="numpy")   # no fastmath: the rounding of the numpy path
+def param_row(u, s, total, m_lo, m_hi, rest_lo, rest_hi, x_lo, x_hi, lg, sv, th, jac, Jm, dkc, ds, d2s):  # pragma: no cover - compiled
+    """Row s of ``seatvib.fit.ParamMap.full`` as one-body batches, with the same operations in the
+    same order (bit-identical, tested): s = (1 + sin u)/2 in ``sv`` (1, U), theta ``th`` (1, P),
+    the mass rows of dtheta/ds ``Jm`` (1, n, n-1) (``jac`` (1, P, U) is scratch for
+    :func:`mass_map`), the stiffness and damping diagonal ``dkc`` (1, 2L), ds/du and d2s/du2
+    (1, U). ``lg`` (2L,) marks the log-scaled parameters, ``x_lo``, ``x_hi`` their bounds in x."""
+    U = u.shape[1]
+    n = m_lo.shape[0]
+    for a in range(U):
+        sn = np.sin(u[s, a])
+        sv[0, a] = 0.5 * (1.0 + sn)
+        ds[0, a] = 0.5 * np.cos(u[s, a])
+        d2s[0, a] = -0.5 * sn
+    mass_map(sv, total, m_lo, m_hi, rest_lo, rest_hi, th, jac)
+    for i in range(n):
+        for a in range(n - 1):
+            Jm[0, i, a] = jac[0, i, a]
+    for l in range(x_lo.shape[0]):
+        span = x_hi[l] - x_lo[l]
+        x = x_lo[l] + span * sv[0, n - 1 + l]
+        t = np.exp(x) if lg[l] else x
+        th[0, n + l] = t
+        dkc[0, l] = (t if lg[l] else 1.0) * span
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def _row_model(u, s, pmap, data, cons, merit, buf, f1, gu1, Hu1, r1, R1):  # pragma: no cover - compiled
+    """The local model of ``seatvib.fit._Merit`` (``local_model`` with constraints, ``__call__``
+    without) at row s of u, by the kernels it uses (:func:`param_row`, :func:`data_terms`,
+    :func:`constraint_model`, :func:`merit_in_u`) on one-body batches. False where the roots
+    did not converge (that body is the numpy path's)."""
+    total, m_lo, m_hi, rest_lo, rest_hi, x_lo, x_hi, lg = pmap
+    w, y, used, log_scale, q_out, ia, ib, seat = data
+    constrained, D, g, limit, margin, band_hz, za, zb, w_pen = cons
+    code, which, J_star, n_freq = merit
+    sv, th, jac, Jm, dkc, ds, d2s, Jo, Go, Ho, gpen, fpen, ok1 = buf
+    param_row(u, s, total, m_lo, m_hi, rest_lo, rest_hi, x_lo, x_hi, lg, sv, th, jac, Jm, dkc, ds, d2s)
+    data_terms(th, Jm, dkc, w, y, used, log_scale, q_out, ia, ib, seat, Jo, Go, Ho)
+    if constrained:
+        constraint_model(th, Jm, dkc, ds, D, g, limit, margin, band_hz, za, zb, w_pen, r1, R1, gpen, fpen, ok1)
+        if not ok1[0]:
+            return False
+    merit_in_u(code, which, Jo, Go, Ho, used, J_star, n_freq, ds, d2s, gpen, fpen, f1, gu1, Hu1)
+    return True
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")   # no fastmath: the rounding of the numpy path
+def _nielsen(lam, rho):  # pragma: no cover - compiled
+    """lam * max(1/3, 1 - (2 min(rho, 2) - 1)^3), as numpy rounds it (``**`` is pow)."""
+    return lam * max(1 / 3, 1 - math.pow(2 * min(rho, 2.0) - 1, 3.0))
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def lm_rows(u, max_iter, ftol, xtol, max_step, floor, n_sets, pmap, data, cons, merit,
+            f, n_iter, conv, g, H, r, R, lam, nu, hand, hand_at=-1):  # pragma: no cover - compiled
+    """``seatvib.fit.lm_batched`` for a compiled ``_Merit``, one row after the other.
+
+    The rows of a batch do not interact, so each runs its whole Levenberg-Marquardt loop here
+    with the same operations as the batched numpy loop (bit-identical, tested): the local model
+    by :func:`_row_model`, the step by :func:`lm_propose`, then the same acceptance test and
+    Nielsen update. ``u`` (S, U) holds the starts and is overwritten by the end points; writes
+    f (S,), n_iter (S,), conv (S,). A row that needs the numpy path (roots not converged, or a
+    step system not positive definite) is handed back where it stands: hand[s] = 1 before its
+    first evaluation, 2 at the start of an iteration, with its state in u, f, g, H, r, R, lam,
+    nu and n_iter (lam as before that iteration's proposal), so that the numpy loop goes on
+    from there (``seatvib.fit._lm_loop``); 0 for a row finished here. ``hand_at`` >= 0 hands
+    every row still running back at the start of that iteration (to test the hand-over)."""
+    S, U = u.shape
+    Q = r.shape[1]
+    n = pmap[1].shape[0]
+    P = n + pmap[5].shape[0]
+    L2 = pmap[5].shape[0]
+    buf = (np.empty((1, U)), np.empty((1, P)), np.zeros((1, P, U)), np.empty((1, n, n - 1)), np.empty((1, L2)),
+           np.empty((1, U)), np.empty((1, U)), np.empty((1, 3)), np.empty((1, 3, U)), np.empty((1, 3, U, U)),
+           np.zeros((1, U)), np.zeros(1), np.ones(1, dtype=np.bool_))
+    ut = np.empty((1, U))
+    ft = np.empty(1)
+    gt = np.empty((1, U))
+    Ht = np.empty((1, U, U))
+    rt = np.empty((1, Q))
+    Rt = np.empty((1, Q, U))
+    fc = np.empty(1)
+    gc = np.empty((1, U))
+    Hc = np.empty((1, U, U))
+    rc = np.empty((1, Q))
+    Rc = np.empty((1, Q, U))
+    lam1 = np.empty(1)
+    idx0 = np.zeros(1, dtype=np.int64)
+    step = np.empty((1, U))
+    pred = np.empty(1)
+    for s in range(S):
+        n_iter[s] = 0
+        conv[s] = False
+        hand[s] = 0
+        lam[s] = 1e-3
+        nu[s] = 2.0
+        if not _row_model(u, s, pmap, data, cons, merit, buf, fc, gc, Hc, rc, Rc):
+            hand[s] = 1
+            continue
+        fs = fc[0]
+        if not np.isfinite(fs):
+            f[s] = np.inf
+            continue
+        lam1[0] = 1e-3
+        nus = 2.0
+        for it in range(max_iter):
+            if it == hand_at:
+                hand[s] = 2
+                break
+            lam0 = lam1[0]
+            if not lm_propose(Hc, gc, rc, Rc, idx0, lam1, floor, max_step, n_sets, step, pred)[0]:
+                lam1[0] = lam0
+                hand[s] = 2
+                break
+            big = 0.0
+            for a in range(U):
+                ut[0, a] = u[s, a] + step[0, a]
+                big = max(big, abs(step[0, a]))
+            if not _row_model(ut, 0, pmap, data, cons, merit, buf, ft, gt, Ht, rt, Rt):
+                lam1[0] = lam0
+                hand[s] = 2
+                break
+            ftv = ft[0] if np.isfinite(ft[0]) else np.inf
+            actual = fs - ftv
+            rho = actual / (pred[0] if pred[0] > 0 else 1e-300)
+            n_iter[s] += 1
+            if actual > 0 and np.isfinite(ftv):
+                small = actual < ftol or big < xtol
+                fs = ftv
+                for a in range(U):
+                    u[s, a] = ut[0, a]
+                    gc[0, a] = gt[0, a]
+                    for b in range(U):
+                        Hc[0, a, b] = Ht[0, a, b]
+                for q in range(Q):
+                    rc[0, q] = rt[0, q]
+                    for a in range(U):
+                        Rc[0, q, a] = Rt[0, q, a]
+                lam1[0] = _nielsen(lam1[0], rho)
+                nus = 2.0
+                if small:
+                    conv[s] = True
+                    break
+            else:
+                lam1[0] = lam1[0] * nus
+                nus = nus * 2.0
+                if lam1[0] > 1e16:
+                    conv[s] = True
+                    break
+        f[s] = fs
+        lam[s] = lam1[0]
+        nu[s] = nus
+        for a in range(U):
+            g[s, a] = gc[0, a]
+            for b in range(U):
+                H[s, a, b] = Hc[0, a, b]
+        for q in range(Q):
+            r[s, q] = rc[0, q]
+            for a in range(U):
+                R[s, q, a] = Rc[0, q, a]

@@ -1222,19 +1222,10 @@ class _Merit:
 
     def _constraints_kernel(self, kern, theta, Jt, ds):
         """The same as :meth:`_constraints_numpy` in one compiled pass (``_fit_kernel.constraint_model``)."""
-        cons = self.constraints
         model = self.pmap.model
         n, L = model.n_dof, model.n_links
         S, U = ds.shape
-        if self._ctables is None:
-            nan = float("nan")
-            D = np.ascontiguousarray(model.incidence()[0], dtype=float)
-            za, zb = cons.min_damping_ratio_above_band, cons.min_damping_ratio_in_band
-            self._ctables = (D, float(cons.g), -1.0 if cons.max_static_deflection_m is None else
-                             float(cons.max_static_deflection_m), float(cons.margin), float(cons.band_max_hz),
-                             nan if za is None else float(za), nan if zb is None else float(zb),
-                             float(cons.penalty_weight))
-            self._nq = (0 if cons.max_static_deflection_m is None else L) + (0 if za is None and zb is None else 2 * n)
+        self._constraint_tables()
         Q = self._nq
         idx = np.arange(2 * L)
         Jm = np.ascontiguousarray(Jt[:, :n, :n - 1])
@@ -1247,6 +1238,48 @@ class _Merit:
         kern.constraint_model(np.ascontiguousarray(theta, dtype=float), Jm, dkc, np.ascontiguousarray(ds),
                               *self._ctables, r, R, gpen, fpen, ok)
         return r, R, gpen, fpen, ok
+
+    def _constraint_tables(self):
+        """The rule tables of ``_fit_kernel.constraint_model`` (cached) and the number Q of its
+        penalty residuals (``_nq``)."""
+        if self._ctables is None:
+            cons = self.constraints
+            model = self.pmap.model
+            n, L = model.n_dof, model.n_links
+            nan = float("nan")
+            D = np.ascontiguousarray(model.incidence()[0], dtype=float)
+            za, zb = cons.min_damping_ratio_above_band, cons.min_damping_ratio_in_band
+            self._ctables = (D, float(cons.g), -1.0 if cons.max_static_deflection_m is None else
+                             float(cons.max_static_deflection_m), float(cons.margin), float(cons.band_max_hz),
+                             nan if za is None else float(za), nan if zb is None else float(zb),
+                             float(cons.penalty_weight))
+            self._nq = (0 if cons.max_static_deflection_m is None else L) + (0 if za is None and zb is None else 2 * n)
+        return self._ctables
+
+    def _lm_tables(self, kern):
+        """The arguments of the compiled LM driver (``_fit_kernel.lm_rows``) for this merit:
+        the tables of the parameter map, the data, the rules and the merit, and Q."""
+        if self.kind not in self._KINDS:
+            raise ValueError(f"unknown merit kind {self.kind!r}")
+        code, which = self._KINDS[self.kind]
+        use = [k for k in ([RESPONSES[which]] if code == 0 else RESPONSES) if k in self.res.keys]
+        used = np.array([key in use for key in RESPONSES])
+        if code == 0 and not used[which]:
+            raise KeyError(f"merit {self.kind}: response {RESPONSES[which]!r} is not in the data")
+        pm, res, model = self.pmap, self.res, self.pmap.model
+        y, ia, ib, seat = res._kernel_tables(kern)
+        f64 = np.ascontiguousarray
+        pmap = (float(pm.total), f64(pm.m_lo, dtype=float), f64(pm.m_hi, dtype=float), f64(pm.rest_lo, dtype=float),
+                f64(pm.rest_hi, dtype=float), f64(pm.x_lo, dtype=float), f64(pm.x_hi, dtype=float),
+                f64(pm.lg, dtype=np.bool_))
+        data = (f64(res.w, dtype=float), y, used, res.scale == "log", int(model.stht_output), ia, ib, seat)
+        if self.constraints is not None:
+            cons, Q = (True,) + self._constraint_tables(), self._nq
+        else:
+            nan = float("nan")
+            cons, Q = (False, np.zeros((model.n_links, model.n_dof)), 0.0, -1.0, 0.0, 0.0, nan, nan, 0.0), 0
+        J_star = np.ones(3) if self.J_star is None else np.asarray(self.J_star, dtype=float)
+        return (pmap, data, cons, (code, which, J_star, float(res.w.size))), Q
 
     @staticmethod
     def _to_u(g, H, g_curv, ds, d2s):
@@ -1385,7 +1418,7 @@ def _lm_propose(H, g, r, R, idx, lam, max_step):
 
 
 def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float = 1e-10,
-               xtol: float = 1e-10, max_step: float = 0.5) -> LMTrace:
+               xtol: float = 1e-10, max_step: float = 0.5, compiled_loop: bool = True) -> LMTrace:
     """Levenberg-Marquardt for every row of ``u0`` at once (Nielsen's damping update).
 
     Each iteration solves (H + lambda (diag H + eps)) du = -g for every live start in one batched
@@ -1400,26 +1433,75 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
     plain step. The proposal is compiled (``_fit_kernel.lm_propose``, Cholesky per row; for a
     :class:`_Merit` without constraints with no hinge rows) unless the merit's ``method`` is
     ``'numpy'``; a row whose system is not positive definite is redone by numpy (LU or lstsq).
+
+    With a compiled :class:`_Merit` (and ``compiled_loop``) the whole loop runs compiled, one
+    row after the other (``_fit_kernel.lm_rows``: the rows do not interact, so this is the same
+    run to the last bit, tested); a row that needs a numpy fallback is handed back where it
+    stands and goes on in the batched loop here.
     """
     u = np.array(u0, dtype=float)
     S, U = u.shape
     split = getattr(merit, "constraints", None) is not None and hasattr(merit, "local_model")
+    method = getattr(merit, "method", "auto")
+    kern = _kernel_for(method) if split or isinstance(merit, _Merit) else None
+    if compiled_loop and kern is not None and isinstance(merit, _Merit):
+        return _lm_compiled(merit, kern, u, int(max_iter), float(ftol), float(xtol), float(max_step), split)
 
     def evaluate(x):
         return merit.local_model(x) if split else (*merit(x), None, None)
 
-    method = getattr(merit, "method", "auto")
-    kern = _kernel_for(method) if split or isinstance(merit, _Merit) else None
     f, g, H, r, R = evaluate(u)
-    if kern is not None and not split:      # the compiled proposal without hinges (no rows of r)
-        r0, R0 = np.zeros((S, 0)), np.zeros((S, 0, U))
-    lam = np.full(S, 1e-3)
-    nu = np.full(S, 2.0)
     live = np.isfinite(f)
     f = np.where(live, f, np.inf)
     n_iter = np.zeros(S, dtype=int)
     conv = np.zeros(S, dtype=bool)
-    for _ in range(max_iter):
+    _lm_loop(evaluate, kern, split, u, f, g, H, r, R, np.full(S, 1e-3), np.full(S, 2.0), n_iter, conv, live,
+             max_iter, ftol, xtol, max_step)
+    return LMTrace(u, f, n_iter, conv)
+
+
+def _lm_compiled(merit, kern, u, max_iter, ftol, xtol, max_step, split, hand_at=-1):
+    """:func:`lm_batched` by the compiled driver; the rows it hands back finish in :func:`_lm_loop`."""
+    S, U = u.shape
+    tables, Q = merit._lm_tables(kern)
+    f = np.empty(S)
+    n_iter = np.zeros(S, dtype=np.int64)
+    conv = np.zeros(S, dtype=bool)
+    g, H = np.empty((S, U)), np.empty((S, U, U))
+    r, R = np.empty((S, Q)), np.empty((S, Q, U))
+    lam, nu = np.empty(S), np.empty(S)
+    hand = np.zeros(S, dtype=np.int64)
+    kern.lm_rows(u, max_iter, ftol, xtol, max_step, LM_DAMPING["floor"], LM_ACTIVE_SET_ITER, *tables,
+                 f, n_iter, conv, g, H, r, R, lam, nu, hand, hand_at)
+    n_iter = n_iter.astype(int)
+    h1 = np.flatnonzero(hand == 1)
+    if h1.size:   # roots not converged at the start: the whole run in numpy's loop
+        tr = lm_batched(merit, u[h1], max_iter, ftol, xtol, max_step, compiled_loop=False)
+        u[h1], f[h1], n_iter[h1], conv[h1] = tr.u, tr.merit, tr.n_iter, tr.converged
+    h2 = np.flatnonzero(hand == 2)
+    if h2.size:   # a fallback on the way: numpy's loop goes on from where the row stands
+
+        def evaluate(x):
+            return merit.local_model(x) if split else (*merit(x), None, None)
+
+        sub = [a[h2].copy() for a in (u, f, g, H, r, R, lam, nu, n_iter, conv)]
+        uu, ff, gg, HH, rr, RR, ll, nn, it, cv = sub
+        if not split:
+            rr = RR = None
+        _lm_loop(evaluate, kern, split, uu, ff, gg, HH, rr, RR, ll, nn, it, cv, np.ones(h2.size, dtype=bool),
+                 max_iter, ftol, xtol, max_step)
+        u[h2], f[h2], n_iter[h2], conv[h2] = uu, ff, it, cv
+    return LMTrace(u, f, n_iter, conv)
+
+
+def _lm_loop(evaluate, kern, split, u, f, g, H, r, R, lam, nu, n_iter, conv, live, max_iter, ftol, xtol, max_step):
+    """The batched LM loop of :func:`lm_batched` from a given state (every array updated in place):
+    each live row iterates until it stops or has made ``max_iter`` iterations in all (``n_iter``)."""
+    S, U = u.shape
+    if kern is not None and not split:      # the compiled proposal without hinges (no rows of r)
+        r0, R0 = np.zeros((S, 0)), np.zeros((S, 0, U))
+    while True:
+        live &= n_iter < max_iter
         idx = np.flatnonzero(live)
         if idx.size == 0:
             break
@@ -1462,7 +1544,6 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
         stuck = r_[lam[r_] > 1e16]
         conv[stuck] = True
         live[stuck] = False
-    return LMTrace(u, f, n_iter, conv)
 
 
 # ----------------------------------------------------------------- global search
@@ -1604,8 +1685,8 @@ def _deal_islands(merit: np.ndarray, origin: np.ndarray, n_islands: int, n_chain
 
 
 def _lm_chunk(job):
-    merit, u, max_iter = job
-    return lm_batched(merit, u, max_iter=max_iter)
+    merit, u, max_iter, compiled_loop = job
+    return lm_batched(merit, u, max_iter=max_iter, compiled_loop=compiled_loop)
 
 
 @dataclass
@@ -1620,19 +1701,21 @@ class _LocalRuns:
     chunks: int = 1
     pool: object = None
     workers: int = 1     # the processes: this one and the pool's
+    compiled_loop: bool = True   # lm_batched's compiled driver (False: its batched loop; the same runs)
 
     def __call__(self, merit: _Merit, u: np.ndarray, max_iter: int) -> LMTrace:
         parts = [p for p in np.array_split(np.arange(len(u)), max(1, self.chunks)) if p.size]
+        cl = self.compiled_loop
         if len(parts) <= 1 or (self.pool is None and _kernel_for(getattr(merit, "method", "auto")) is not None):
             # no pool, compiled merit: the chunks as one batch (the per-iteration overhead once);
             # a row's run then does not depend on the other rows of its batch, to the last bit
             # (tested); numpy's batched merit may round a row differently in another batch
-            return lm_batched(merit, u, max_iter=max_iter)
+            return lm_batched(merit, u, max_iter=max_iter, compiled_loop=cl)
         if self.pool is None:
-            out = [lm_batched(merit, u[p], max_iter=max_iter) for p in parts]
+            out = [lm_batched(merit, u[p], max_iter=max_iter, compiled_loop=cl) for p in parts]
         else:
-            futures = [self.pool.submit(_lm_chunk, (merit, u[p], max_iter)) for p in parts[1:]]
-            out = [lm_batched(merit, u[parts[0]], max_iter=max_iter)] + [f.result() for f in futures]
+            futures = [self.pool.submit(_lm_chunk, (merit, u[p], max_iter, cl)) for p in parts[1:]]
+            out = [lm_batched(merit, u[parts[0]], max_iter=max_iter, compiled_loop=cl)] + [f.result() for f in futures]
         return LMTrace(*(np.concatenate([getattr(t, k) for t in out]) for k in ("u", "merit", "n_iter", "converged")))
 
     def polish(self, merit: _Merit, u: np.ndarray) -> list[tuple[np.ndarray, float]]:
