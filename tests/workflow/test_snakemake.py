@@ -130,6 +130,40 @@ def planned_jobs(root: Path, *targets: str) -> dict[str, int]:
     return jobs
 
 
+@slow
+@needs_snakemake
+def test_the_long_jobs_are_scheduled_first(tmp_path):
+    """Rule priorities order the ready jobs longest first: the main physical converged fit, then the
+    other physical fits, the paper-bounds fits, then the GA fits and the discovery batches; every other
+    job has none (so a short job never keeps a core from a fit, and no fit is left to run alone at
+    the end)."""
+    root = make_copy(tmp_path / "wf")
+    out = snakemake(root, "-n", "--forceall")
+    text = out.stdout + out.stderr
+    jobs = []
+    for block in re.split(r"\n(?=(?:local)?rule \w+:)", text):
+        m = re.match(r"(?:local)?rule (\w+):", block)
+        if not m:
+            continue
+        wc = re.search(r"\n\s+wildcards: (.*)", block)
+        pr = re.search(r"\n\s+priority: (\d+)", block)
+        jobs.append((m.group(1), wc.group(1) if wc else "", int(pr.group(1)) if pr else 0))
+    assert len(jobs) > 20
+    main_seed = yaml.safe_load((root / "config/config.yaml").read_text())["fit"]["converged"]["seed"]
+
+    def prio(rule, pred=lambda w: True):
+        return {p for r, w, p in jobs if r == rule and pred(w)}
+
+    main = prio("fit_converged", lambda w: "bounds=physical" in w and f"seed={main_seed}" in w)
+    physical = prio("fit_converged", lambda w: "bounds=physical" in w and f"seed={main_seed}" not in w)
+    paper = prio("fit_converged", lambda w: "bounds=paper" in w)
+    medium = prio("fit_ga") | prio("fit_ga_seed") | prio("discovery_batch")
+    rest = {p for r, w, p in jobs if r not in ("fit_converged", "fit_ga", "fit_ga_seed", "discovery_batch")}
+    assert main and physical and paper and medium and rest
+    assert min(main) > max(physical) and min(physical) > max(paper) and min(paper) > max(medium)
+    assert min(medium) > max(rest) and rest == {0}
+
+
 def digests(root: Path, pattern: str = "results/**/*") -> dict[str, str]:
     """SHA-256 of every result file (not logs / benchmarks / temporary files)."""
     out = {}

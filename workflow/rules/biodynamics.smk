@@ -75,6 +75,7 @@ rule fit_ga:
     params:
         ga=config["fit"]["ga"],
         **fit_params(),
+    priority: PRIORITY["medium"]
     log:
         f"{LOGS}/fit_ga.log",
     benchmark:
@@ -99,6 +100,7 @@ rule fit_ga_seed:
         **fit_params(),
     wildcard_constraints:
         seed=r"\d+",
+    priority: PRIORITY["medium"]
     log:
         f"{LOGS}/fit_ga_seed_{{seed}}.log",
     benchmark:
@@ -142,6 +144,7 @@ rule fit_converged:
         bounds="|".join(BOUND_SETS),
         seed=r"\d+",
     threads: 1  # one BLAS thread (workflow/scripts/step.py sets OPENBLAS_NUM_THREADS=1)
+    priority: fit_priority
     log:
         f"{LOGS}/fit_converged_{{bounds}}_seed{{seed}}.log",
     benchmark:

@@ -32,6 +32,25 @@ def converged(bounds, seed, ext):
     return f"results/fit/converged/{bounds}_seed{seed}.{ext}"
 
 
+# Scheduling: the long jobs first (longest-processing-time order), so that the short ones fill the
+# cores at the end instead of one converged fit running alone while the other core idles (the
+# clean rebuild of 2026-12-17 ended with 3 min of one fit alone). Measured job times
+# (results/benchmarks/): a converged fit 100-180 s (the physical ones longer), the GA fits and
+# the discovery batches 15-60 s, every other job under 20 s. The main physical fit goes first:
+# the refit and everything downstream of it wait for it. Priorities only order ready jobs; no
+# output depends on them.
+PRIORITY = {"main_fit": 40, "physical_fit": 30, "paper_fit": 20, "medium": 10}
+
+
+def fit_priority(wildcards):
+    """The priority of a converged fit job (see PRIORITY)."""
+    if wildcards.bounds == "physical":
+        main = int((config["fit"].get("converged") or {}).get("seed", 1))
+        return PRIORITY["main_fit"] if int(wildcards.seed) == main \
+            else PRIORITY["physical_fit"]
+    return PRIORITY["paper_fit"]
+
+
 def fit_params():
     """The config values the fit rules depend on (params, so changing them reruns the fit)."""
     f = config["fit"]

@@ -104,6 +104,7 @@ rule discovery_batch:
         mode=lambda wc: wc.mode,
         batch=lambda wc: batch_config(DISC_BATCH, wc.mode),
         settings=DISC["settings"],
+    priority: PRIORITY["medium"]
     log:
         f"{LOGS}/discovery_batch_{{mode}}.log",
     benchmark:
