@@ -504,10 +504,10 @@ def test_the_compiled_parameter_map_is_bit_identical_to_numpy(paper_model):
     for bounds in (Bounds.from_config(paper_model, BOUNDS),
                    Bounds.from_config(paper_model, {**BOUNDS, "log_scale": False})):
         pm = ParamMap(paper_model, bounds, 60.98)
-        u = pm.random(np.random.default_rng(24), 30)
-        u[0] = np.pi / 2      # every coordinate on a bound
-        u[1] = -np.pi / 2
         with np.errstate(over="ignore"):    # numpy's map takes exp of every coordinate, log-scaled or not
+            u = pm.random(np.random.default_rng(24), 30)
+            u[0] = np.pi / 2      # every coordinate on a bound
+            u[1] = -np.pi / 2
             theta, Jt, ds, d2s = pm.full(u)
         n, L2 = paper_model.n_dof, 2 * paper_model.n_links
         idx = np.arange(L2)
