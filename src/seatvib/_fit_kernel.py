@@ -911,13 +911,10 @@ def lm_rows(u, max_iter, ftol, xtol, max_step, floor, n_sets, pmap, data, cons, 
                 fs = ftv
                 for a in range(U):
                     u[s, a] = ut[0, a]
-                    gc[0, a] = gt[0, a]
-                    for b in range(U):
-                        Hc[0, a, b] = Ht[0, a, b]
-                for q in range(Q):
-                    rc[0, q] = rt[0, q]
-                    for a in range(U):
-                        Rc[0, q, a] = Rt[0, q, a]
+                gc, gt = gt, gc     # the trial's model is the current one now (its buffers swap)
+                Hc, Ht = Ht, Hc
+                rc, rt = rt, rc
+                Rc, Rt = Rt, Rc
                 lam1[0] = _nielsen(lam1[0], rho)
                 nus = 2.0
                 if small:

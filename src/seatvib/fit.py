@@ -1183,21 +1183,28 @@ class _Merit:
 
     _KINDS = {"J1": (0, 0), "J2": (0, 1), "J3": (0, 2), "eq15": (1, 0), "loglik": (2, 0)}
 
-    def _merit_in_u(self, kern, theta, Jt, ds, d2s, gpen, fpen):
-        """f, g and H in u by the compiled kernel (``_fit_kernel.merit_in_u``): what
-        :meth:`_data_in_s` and :meth:`_to_u` do, with the penalty's gpen and fpen."""
+    def _kernel_spec(self):
+        """What the compiled merit needs of this merit's kind: its code and response index
+        (``_KINDS``), the responses it uses (names, and a (3,) mask) and the ideal point."""
         if self.kind not in self._KINDS:
             raise ValueError(f"unknown merit kind {self.kind!r}")
         code, which = self._KINDS[self.kind]
         use = [k for k in ([RESPONSES[which]] if code == 0 else RESPONSES) if k in self.res.keys]
-        Jo, Go, Ho, used = self.res._raw_terms(kern, theta, Jt, use)
+        used = np.array([key in use for key in RESPONSES])
         if code == 0 and not used[which]:
             raise KeyError(f"merit {self.kind}: response {RESPONSES[which]!r} is not in the data")
+        J_star = np.ones(3) if self.J_star is None else np.asarray(self.J_star, dtype=float)
+        return code, which, use, used, J_star
+
+    def _merit_in_u(self, kern, theta, Jt, ds, d2s, gpen, fpen):
+        """f, g and H in u by the compiled kernel (``_fit_kernel.merit_in_u``): what
+        :meth:`_data_in_s` and :meth:`_to_u` do, with the penalty's gpen and fpen."""
+        code, which, use, _, J_star = self._kernel_spec()
+        Jo, Go, Ho, used = self.res._raw_terms(kern, theta, Jt, use)
         S, U = ds.shape
         f = np.empty(S)
         gu = np.empty((S, U))
         Hu = np.empty((S, U, U))
-        J_star = np.ones(3) if self.J_star is None else np.asarray(self.J_star, dtype=float)
         kern.merit_in_u(code, which, Jo, Go, Ho, used, J_star, float(self.res.w.size), np.ascontiguousarray(ds),
                         np.ascontiguousarray(d2s), gpen, fpen, f, gu, Hu)
         return f, gu, Hu
@@ -1259,13 +1266,7 @@ class _Merit:
     def _lm_tables(self, kern):
         """The arguments of the compiled LM driver (``_fit_kernel.lm_rows``) for this merit:
         the tables of the parameter map, the data, the rules and the merit, and Q."""
-        if self.kind not in self._KINDS:
-            raise ValueError(f"unknown merit kind {self.kind!r}")
-        code, which = self._KINDS[self.kind]
-        use = [k for k in ([RESPONSES[which]] if code == 0 else RESPONSES) if k in self.res.keys]
-        used = np.array([key in use for key in RESPONSES])
-        if code == 0 and not used[which]:
-            raise KeyError(f"merit {self.kind}: response {RESPONSES[which]!r} is not in the data")
+        code, which, _, used, J_star = self._kernel_spec()
         pm, res, model = self.pmap, self.res, self.pmap.model
         y, ia, ib, seat = res._kernel_tables(kern)
         f64 = np.ascontiguousarray
@@ -1278,7 +1279,6 @@ class _Merit:
         else:
             nan = float("nan")
             cons, Q = (False, np.zeros((model.n_links, model.n_dof)), 0.0, -1.0, 0.0, 0.0, nan, nan, 0.0), 0
-        J_star = np.ones(3) if self.J_star is None else np.asarray(self.J_star, dtype=float)
         return (pmap, data, cons, (code, which, J_star, float(res.w.size))), Q
 
     @staticmethod
@@ -1446,10 +1446,7 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
     kern = _kernel_for(method) if split or isinstance(merit, _Merit) else None
     if compiled_loop and kern is not None and isinstance(merit, _Merit):
         return _lm_compiled(merit, kern, u, int(max_iter), float(ftol), float(xtol), float(max_step), split)
-
-    def evaluate(x):
-        return merit.local_model(x) if split else (*merit(x), None, None)
-
+    evaluate = _lm_evaluator(merit, split)
     f, g, H, r, R = evaluate(u)
     live = np.isfinite(f)
     f = np.where(live, f, np.inf)
@@ -1458,6 +1455,13 @@ def lm_batched(merit: _Merit, u0: np.ndarray, max_iter: int = 400, ftol: float =
     _lm_loop(evaluate, kern, split, u, f, g, H, r, R, np.full(S, 1e-3), np.full(S, 2.0), n_iter, conv, live,
              max_iter, ftol, xtol, max_step)
     return LMTrace(u, f, n_iter, conv)
+
+
+def _lm_evaluator(merit, split):
+    """The batched loop's evaluation: f, g, H and the penalty residuals r, R (None without a split merit)."""
+    if split:
+        return merit.local_model
+    return lambda x: (*merit(x), None, None)
 
 
 def _lm_compiled(merit, kern, u, max_iter, ftol, xtol, max_step, split, hand_at=-1):
@@ -1480,15 +1484,12 @@ def _lm_compiled(merit, kern, u, max_iter, ftol, xtol, max_step, split, hand_at=
         u[h1], f[h1], n_iter[h1], conv[h1] = tr.u, tr.merit, tr.n_iter, tr.converged
     h2 = np.flatnonzero(hand == 2)
     if h2.size:   # a fallback on the way: numpy's loop goes on from where the row stands
-
-        def evaluate(x):
-            return merit.local_model(x) if split else (*merit(x), None, None)
-
         sub = [a[h2].copy() for a in (u, f, g, H, r, R, lam, nu, n_iter, conv)]
         uu, ff, gg, HH, rr, RR, ll, nn, it, cv = sub
         if not split:
             rr = RR = None
-        _lm_loop(evaluate, kern, split, uu, ff, gg, HH, rr, RR, ll, nn, it, cv, np.ones(h2.size, dtype=bool),
+        _lm_loop(_lm_evaluator(merit, split), kern, split, uu, ff, gg, HH, rr, RR, ll, nn, it, cv,
+                 np.ones(h2.size, dtype=bool),
                  max_iter, ftol, xtol, max_step)
         u[h2], f[h2], n_iter[h2], conv[h2] = uu, ff, it, cv
     return LMTrace(u, f, n_iter, conv)
